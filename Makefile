@@ -1,0 +1,37 @@
+# robomimic-xfer: `make demo` runs the main job on the bundled sample, `make test` runs the tests.
+# Both create the virtual environment in .venv on first use; nothing is installed by hand.
+
+PYTHON ?= python3
+VENV ?= .venv
+STORE ?= xfer-store
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup demo test bench sample clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	# the CPU build of torch first: an unpinned torch pulls a multi-GB CUDA build
+	$(BIN)/pip install --quiet torch==2.13.0
+	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip check
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/xfer ingest --store $(STORE)
+	$(BIN)/xfer motions --store $(STORE)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/ingest.py
+
+sample: $(STAMP)
+	$(BIN)/python datasets/build_saytap_sample.py
+
+clean:
+	rm -rf $(VENV) $(STORE)

@@ -1,0 +1,123 @@
+"""The ``xfer`` command line: parse, call the library, print. Every verb is documented in docs/cli.md."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from . import __version__
+from .canonical import STAGES
+from .errors import XferError
+from .store import DEFAULT_STORE, STORE_ENV, MotionStore
+
+app = typer.Typer(
+    name="xfer",
+    help="robomimic-xfer: robot-to-robot transfer of quadruped locomotion, from real Open-X motion data.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+out = Console(width=None if sys.stdout.isatty() else 160)
+err = Console(stderr=True)
+
+StoreOption = Annotated[
+    Path,
+    typer.Option("--store", envvar=STORE_ENV, help=f"Motion store folder (default ./{DEFAULT_STORE}, or ${STORE_ENV})."),
+]
+
+
+def _version(value: bool) -> None:
+    if value:
+        out.print(f"robomimic-xfer {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version and exit.")
+    ] = False,
+) -> None:
+    """robomimic-xfer: robot-to-robot transfer of quadruped locomotion, from real Open-X motion data."""
+
+
+@app.command()
+def ingest(
+    source: Annotated[
+        Optional[str],
+        typer.Option(
+            "--from",
+            help="RLDS directory or gs:// URL, a SayTap CSV file or folder, or DeepMimic JSON clips. "
+            "Default: the bundled SayTap sample.",
+            show_default=False,
+        ),
+    ] = None,
+    fmt: Annotated[
+        Optional[str],
+        typer.Option("--format", help="rlds, saytap-csv or deepmimic. Default: detected from the path.", show_default=False),
+    ] = None,
+    dataset: Annotated[
+        Optional[str],
+        typer.Option("--dataset", help="Dataset card name (datasets/<name>.yaml) or path. Default: picked from the input.", show_default=False),
+    ] = None,
+    skip_bad: Annotated[
+        bool, typer.Option("--skip-bad", help="Store the good episodes and report the bad ones instead of storing nothing.")
+    ] = False,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """Ingest motion episodes into the store as raw motions (idempotent: stored motions are skipped)."""
+    from .ingest import ingest as run_ingest
+
+    motion_store = MotionStore(store)
+    report = run_ingest(source, motion_store, fmt=fmt, dataset=dataset, skip_bad=skip_bad, show_progress=err.is_terminal)
+    for error in report.bad:
+        err.print(f"[yellow]skipped[/yellow] {error}", highlight=False)
+    out.print(
+        f"{len(report.added)} motion(s) added, {len(report.existing)} already stored, "
+        f"{len(report.bad)} bad episode(s) skipped; store: {motion_store.root}",
+        highlight=False,
+    )
+
+
+@app.command()
+def motions(
+    robot: Annotated[Optional[str], typer.Option(help="Only motions of this robot.", show_default=False)] = None,
+    stage: Annotated[
+        Optional[str], typer.Option(help=f"Only motions of this stage ({', '.join(STAGES)}).", show_default=False)
+    ] = None,
+    source: Annotated[Optional[str], typer.Option(help="Only motions from this dataset card.", show_default=False)] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the catalog rows as JSON lines instead of a table.")] = False,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """List the store's motions."""
+    if stage is not None and stage not in STAGES:
+        raise XferError(f"--stage {stage!r}: expected one of {', '.join(STAGES)}")
+    rows = MotionStore(store).catalog(robot=robot, stage=stage, source=source)
+    if as_json:
+        for line in rows.drop(columns=["joint_names", "canonical_joints"]).to_json(orient="records", lines=True).splitlines():
+            out.print(line, highlight=False, soft_wrap=True)
+        return
+    table = Table(title=f"{len(rows)} motion(s) in {store}")
+    table.add_column("id", no_wrap=True)
+    for column in ("robot", "stage", "frames", "fps", "seconds", "label", "source", "licence"):
+        table.add_column(column, overflow="fold")
+    for row in rows.itertuples():
+        table.add_row(
+            row.motion_id, row.robot, row.stage, str(row.num_frames), f"{row.fps:.4g}", f"{row.duration_s:.1f}",
+            row.label, row.source, row.licence,
+        )
+    out.print(table)
+
+
+def main() -> None:
+    """Console entry point: run the app and turn toolkit errors into a message and exit status 1."""
+    try:
+        app()
+    except XferError as exc:
+        err.print(f"[red]error:[/red] {exc}", highlight=False)
+        sys.exit(1)

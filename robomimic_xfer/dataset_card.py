@@ -1,0 +1,118 @@
+"""Dataset cards: one YAML file per motion source in ``datasets/``, saying how its fields map to store columns.
+
+Every key is documented in docs/datasets.md. A card is validated on load; a wrong key gets an error naming the
+card file and the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, VECTOR_FIELDS
+from .errors import XferError
+from .yaml_config import load_yaml_model
+
+CARDS_DIR = Path(__file__).resolve().parent.parent / "datasets"
+FORMATS = ("rlds", "saytap-csv", "deepmimic")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class JointMapping(_Strict):
+    """One joint of the data, in data order: the robot's joint name, its canonical name and its conversion."""
+
+    name: str
+    canonical: str
+    offset: float = 0.0  # added to the recorded value before ``direction``: angle = direction * (value + offset)
+    direction: Literal[1, -1] = 1
+
+    @field_validator("canonical")
+    @classmethod
+    def _is_canonical(cls, value: str) -> str:
+        if value not in CANONICAL_JOINTS:
+            raise ValueError(f"expected a canonical joint <FL|FR|HL|HR>_<HAA|HFE|KFE>, got {value!r}")
+        return value
+
+
+class RldsKeys(_Strict):
+    """Where an RLDS episode keeps its frame vector, its label and its source file (``/``-separated feature paths)."""
+
+    dataset_name: str
+    frame_vector: str
+    label: str | None = None
+    source_file: str | None = None
+
+
+class DatasetCard(_Strict):
+    """A motion source: what it is, its licence, and how one frame vector maps to canonical store columns."""
+
+    name: str
+    title: str
+    id_prefix: str = Field(pattern=r"^[a-z0-9][a-z0-9-]*$")
+    robot: str
+    licence: str
+    attribution: str
+    homepage: str = ""
+    formats: list[Literal["rlds", "saytap-csv", "deepmimic"]] = Field(min_length=1)
+    location: str | None = None
+    fps: float | None = Field(default=None, gt=0)
+    frame_width: int = Field(gt=0)
+    frame: dict[str, tuple[int, int]]
+    joints: list[JointMapping]
+    quaternion_order: Literal["wxyz", "xyzw"] = "wxyz"
+    base_quat_offset: tuple[float, float, float, float] | None = None
+    rlds: RldsKeys | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "DatasetCard":
+        widths = {**{name: len(axes) for name, axes in VECTOR_FIELDS.items()}, **{n: len(self.joints) for n in JOINT_FIELDS}}
+        for field, (start, stop) in self.frame.items():
+            if field not in widths:
+                raise ValueError(f"frame.{field}: unknown field; expected one of {', '.join(widths)}")
+            if not 0 <= start < stop <= self.frame_width:
+                raise ValueError(f"frame.{field}: [{start}, {stop}) is not inside a frame of {self.frame_width} values")
+            if stop - start != widths[field]:
+                raise ValueError(f"frame.{field}: spans {stop - start} values, expected {widths[field]}")
+        canonical = [joint.canonical for joint in self.joints]
+        if len(set(canonical)) != len(canonical):
+            raise ValueError("joints: a canonical joint is listed twice")
+        if "rlds" in self.formats and self.rlds is None:
+            raise ValueError("rlds: required when formats lists rlds")
+        if "joint_pos" not in self.frame:
+            raise ValueError("frame.joint_pos: required")
+        return self
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [joint.name for joint in self.joints]
+
+    @property
+    def canonical_joints(self) -> list[str]:
+        return [joint.canonical for joint in self.joints]
+
+
+def card_path(name: str) -> Path:
+    return CARDS_DIR / f"{name}.yaml"
+
+
+def list_cards() -> list[str]:
+    return sorted(path.stem for path in CARDS_DIR.glob("*.yaml"))
+
+
+def load_card(name_or_path: str) -> DatasetCard:
+    """A card by name (``utokyo_saytap``) or by path to a YAML file."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = card_path(name_or_path)
+        if not path.exists():
+            raise XferError(f"no dataset card {name_or_path!r}; known cards: {', '.join(list_cards())}")
+    return load_yaml_model(path, DatasetCard)
+
+
+def cards_for_format(fmt: str) -> list[DatasetCard]:
+    return [card for card in map(load_card, list_cards()) if fmt in card.formats]

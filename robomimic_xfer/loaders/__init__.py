@@ -1,0 +1,67 @@
+"""Loaders: one module per source format, each with ``FORMAT``, ``count_episodes`` and ``iter_episodes``.
+
+``iter_episodes(location, card)`` yields a raw Motion per episode, or the BadInputError that episode produced, so
+that the caller decides whether a bad episode stops the ingest (the default) or is skipped (``--skip-bad``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import ModuleType
+
+from ..dataset_card import DatasetCard, cards_for_format
+from ..errors import BadInputError, XferError
+from . import deepmimic, rlds, saytap_csv
+
+LOADERS: dict[str, ModuleType] = {module.FORMAT: module for module in (rlds, saytap_csv, deepmimic)}
+
+
+def loader_for(fmt: str) -> ModuleType:
+    if fmt not in LOADERS:
+        raise XferError(f"unknown format {fmt!r}; expected one of {', '.join(LOADERS)}")
+    return LOADERS[fmt]
+
+
+def detect_format(location: str) -> str:
+    """The format of ``location`` from its path: an RLDS folder, ``.csv`` files, or JSON clips."""
+    if location.startswith("gs://"):
+        return "rlds"
+    path = Path(location)
+    if not path.exists():
+        raise BadInputError(location, "no such file or directory")
+    if path.is_dir():
+        if (path / "dataset_info.json").exists() or (path / "features.json").exists():
+            return "rlds"
+        suffixes = {p.suffix.lower() for p in path.iterdir() if p.is_file()}
+    else:
+        suffixes = {path.suffix.lower()}
+    if ".csv" in suffixes:
+        return "saytap-csv"
+    if suffixes & set(deepmimic.SUFFIXES):
+        return "deepmimic"
+    raise BadInputError(location, "cannot tell the format from the path; pass --format rlds, saytap-csv or deepmimic")
+
+
+def _frame_width(fmt: str, location: str) -> int | None:
+    if fmt == "deepmimic":
+        return deepmimic.frame_width(location)
+    first = saytap_csv.input_files(location, saytap_csv.SUFFIXES)[0]
+    line = next((line for line in first.read_text().splitlines() if line.strip()), "")
+    return len(line.split(",")) if line else None
+
+
+def pick_card(fmt: str, location: str) -> DatasetCard:
+    """The dataset card for an input: by RLDS dataset name, or by the number of values per frame."""
+    candidates = cards_for_format(fmt)
+    if fmt == "rlds":
+        name = rlds.open_builder(location).info.name
+        matches = [card for card in candidates if card.rlds.dataset_name == name]
+        what = f"RLDS dataset {name!r}"
+    else:
+        width = _frame_width(fmt, location)
+        matches = [card for card in candidates if card.frame_width == width]
+        what = f"{fmt} frames of {width} values"
+    if len(matches) != 1:
+        known = ", ".join(f"{card.name} ({card.frame_width} values)" for card in candidates) or "none"
+        raise XferError(f"{location}: no single dataset card fits {what}; pass --dataset (cards for {fmt}: {known})")
+    return matches[0]

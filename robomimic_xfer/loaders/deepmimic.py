@@ -1,0 +1,79 @@
+"""DeepMimic-style JSON clips (motion_imitation, AMP for hardware): ``{"FrameDuration": s, "Frames": [[...]]}``."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+from ..dataset_card import DatasetCard
+from ..errors import BadInputError
+from ..motion import Motion, Provenance
+from .files import input_files, label_from_filename, read_text
+from .frames import motion_from_frames
+
+FORMAT = "deepmimic"
+SUFFIXES = (".txt", ".json")
+
+
+def count_episodes(location: str) -> int:
+    return len(input_files(location, SUFFIXES))
+
+
+def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
+    """A clip's (frames, values) matrix, its frame rate, and its other top-level keys."""
+    try:
+        clip = json.loads(read_text(path))
+    except json.JSONDecodeError as exc:
+        raise BadInputError(str(path), f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from exc
+    if not isinstance(clip, dict):
+        raise BadInputError(str(path), "expected a JSON object with FrameDuration and Frames")
+    for key in ("FrameDuration", "Frames"):
+        if key not in clip:
+            raise BadInputError(str(path), f"missing key {key!r}, expected FrameDuration and Frames")
+    duration, frames = clip["FrameDuration"], clip["Frames"]
+    if not isinstance(duration, (int, float)) or not duration > 0:
+        raise BadInputError(str(path), f"FrameDuration is {duration!r}, expected a positive number of seconds")
+    if not isinstance(frames, list) or not frames:
+        raise BadInputError(str(path), "Frames is empty, expected a list of frames")
+    width = len(frames[0]) if isinstance(frames[0], list) else -1
+    for index, frame in enumerate(frames):
+        if not isinstance(frame, list) or len(frame) != width:
+            got = len(frame) if isinstance(frame, list) else type(frame).__name__
+            raise BadInputError(str(path), f"frame {index} has {got} values, expected {width} like frame 0")
+    try:
+        matrix = np.array(frames, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise BadInputError(str(path), f"Frames holds a value that is not a number ({exc})") from exc
+    extra = {key: value for key, value in clip.items() if key != "Frames"}
+    return matrix, 1.0 / float(duration), extra
+
+
+def frame_width(location: str) -> int | None:
+    """The number of values per frame of the first readable clip (to pick a dataset card), or None."""
+    for path in input_files(location, SUFFIXES):
+        try:
+            return read_clip(path)[0].shape[1]
+        except BadInputError:
+            continue
+    return None
+
+
+def iter_episodes(location: str, card: DatasetCard) -> Iterator[Motion | BadInputError]:
+    """One raw motion per clip file, or the BadInputError that file produced."""
+    for path in input_files(location, SUFFIXES):
+        try:
+            matrix, fps, extra = read_clip(path)
+            yield motion_from_frames(
+                card,
+                matrix,
+                fps=fps,
+                label=label_from_filename(path),
+                provenance=Provenance(source_file=str(path), source_episode="0", params={"clip": extra}),
+                where=str(path),
+                vector_name="frame",
+            )
+        except BadInputError as exc:
+            yield exc

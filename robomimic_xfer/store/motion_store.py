@@ -1,0 +1,142 @@
+"""The Parquet motion store: hive-partitioned frame tables plus a catalog, written atomically.
+
+Layout (see docs/store.md)::
+
+    <root>/info.json                                   store format and schema version
+    <root>/catalog.parquet                             one row per motion
+    <root>/motions/stage=<stage>/robot=<robot>/<motion_id>.parquet
+
+Writers serialise on ``<root>/catalog.lock``; readers never lock: every file is replaced by an atomic rename.
+A motion file is written before its catalog row, so a writer killed in between leaves only an unlisted file that
+the next write of the same motion replaces.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+from filelock import FileLock
+
+from ..errors import XferError
+from ..motion import SCHEMA_VERSION, Motion, Provenance
+from .atomic import write_parquet_atomic, write_text_atomic
+from .catalog import read_catalog, write_catalog
+
+DEFAULT_STORE = "xfer-store"
+STORE_ENV = "XFER_STORE"
+STORE_FORMAT = "robomimic-xfer motion store"
+LOCK_TIMEOUT_S = 600
+
+
+def resolve_store_path(path: str | os.PathLike | None = None) -> Path:
+    """``path`` if given, else ``$XFER_STORE``, else ``./xfer-store``."""
+    return Path(path or os.environ.get(STORE_ENV) or DEFAULT_STORE)
+
+
+def _file_metadata() -> dict[bytes, bytes]:
+    from .. import __version__
+
+    return {b"xfer.schema_version": str(SCHEMA_VERSION).encode(), b"xfer.toolkit_version": __version__.encode()}
+
+
+class MotionStore:
+    """Read and write motions under one root folder."""
+
+    def __init__(self, root: str | os.PathLike | None = None):
+        self.root = resolve_store_path(root)
+        self.catalog_path = self.root / "catalog.parquet"
+        self._lock = FileLock(str(self.root / "catalog.lock"), timeout=LOCK_TIMEOUT_S)
+        self._check_info()
+
+    def _check_info(self) -> None:
+        info_path = self.root / "info.json"
+        if not info_path.exists():
+            return
+        try:
+            info = json.loads(info_path.read_text())
+            version = int(info["schema_version"])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise XferError(f"{info_path}: not a robomimic-xfer store info file ({exc})") from exc
+        if version > SCHEMA_VERSION:
+            raise XferError(
+                f"{info_path}: store schema version {version} is newer than this toolkit's {SCHEMA_VERSION}; upgrade robomimic-xfer"
+            )
+
+    def catalog(self, *, robot: str | None = None, stage: str | None = None, source: str | None = None) -> pd.DataFrame:
+        """Catalog rows, optionally filtered by robot, stage and source dataset."""
+        rows = read_catalog(self.catalog_path)
+        for column, wanted in (("robot", robot), ("stage", stage), ("source", source)):
+            if wanted is not None:
+                rows = rows[rows[column] == wanted]
+        return rows.reset_index(drop=True)
+
+    def motion_path(self, stage: str, robot: str, motion_id: str) -> Path:
+        return self.root / "motions" / f"stage={stage}" / f"robot={robot}" / f"{motion_id}.parquet"
+
+    def add(self, motion: Motion) -> bool:
+        """Store ``motion``; return False (and touch nothing) if the store already holds it."""
+        self.root.mkdir(parents=True, exist_ok=True)
+        with self._lock:
+            rows = read_catalog(self.catalog_path)
+            existing = rows[rows["motion_id"] == motion.motion_id]
+            if len(existing):
+                if existing["content_hash"].iloc[0] != motion.content_hash:
+                    raise XferError(f"motion id {motion.motion_id} is already stored with different content")
+                return False
+            if not (self.root / "info.json").exists():
+                info = {"format": STORE_FORMAT, "schema_version": SCHEMA_VERSION}
+                write_text_atomic(json.dumps(info, indent=2) + "\n", self.root / "info.json")
+            path = self.motion_path(motion.stage, motion.robot, motion.motion_id)
+            write_parquet_atomic(self._frames_table(motion), path)
+            row = motion.catalog_row() | {"path": path.relative_to(self.root).as_posix()}
+            new_rows = pd.DataFrame([row]) if rows.empty else pd.concat([rows, pd.DataFrame([row])], ignore_index=True)
+            write_catalog(new_rows, self.catalog_path, _file_metadata())
+            return True
+
+    def _frames_table(self, motion: Motion) -> pa.Table:
+        table = pa.Table.from_pandas(motion.frames, preserve_index=False)
+        ids = pa.DictionaryArray.from_arrays(pa.array([0] * motion.num_frames, pa.int32()), pa.array([motion.motion_id]))
+        table = table.add_column(0, "motion_id", ids)
+        metadata = _file_metadata() | {b"xfer.motion": json.dumps(motion.catalog_row()).encode()}
+        return table.replace_schema_metadata(metadata)
+
+    def row(self, motion_id: str) -> pd.Series:
+        """The catalog row of ``motion_id``; the error lists close ids when it is unknown."""
+        rows = read_catalog(self.catalog_path)
+        match = rows[rows["motion_id"] == motion_id]
+        if match.empty:
+            hint = ", ".join(rows["motion_id"].head(5)) or "the store is empty: run `xfer ingest`"
+            raise XferError(f"no motion {motion_id!r} in store {self.root} (some stored ids: {hint})")
+        return match.iloc[0]
+
+    def load(self, motion_id: str) -> Motion:
+        """Read one motion back from the store."""
+        row = self.row(motion_id)
+        frames = pq.read_table(self.root / row["path"]).drop_columns(["motion_id"]).to_pandas()
+        return Motion(
+            motion_id=row["motion_id"],
+            source=row["source"],
+            licence=row["licence"],
+            robot=row["robot"],
+            stage=row["stage"],
+            fps=float(row["fps"]),
+            joint_names=list(row["joint_names"]),
+            canonical_joints=list(row["canonical_joints"]),
+            label=row["label"],
+            provenance=Provenance(
+                source_file=row["source_file"],
+                source_episode=row["source_episode"],
+                parent_id=row["parent_id"],
+                params=json.loads(row["params"]),
+            ),
+            content_hash=row["content_hash"],
+            frames=frames,
+            toolkit_version=row["toolkit_version"],
+            schema_version=int(row["schema_version"]),
+            created_at=row["created_at"],
+        )

@@ -1,0 +1,45 @@
+"""Read YAML configuration files into pydantic models, with errors that name the file and the key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from .errors import XferError
+
+ModelT = TypeVar("ModelT", bound=BaseModel)
+
+
+class ConfigError(XferError):
+    """A configuration file that is missing, not YAML, or does not match its schema."""
+
+
+def describe_validation_error(path: Path, exc: ValidationError) -> str:
+    """One line per problem: ``file: key.sub.key: what was expected``."""
+    lines = []
+    for error in exc.errors():
+        key = ".".join(str(part) for part in error["loc"]) or "(top level)"
+        message = error["msg"]
+        if error["type"] == "extra_forbidden":
+            message = "unknown key"
+        lines.append(f"{path}: {key}: {message}")
+    return "\n".join(lines)
+
+
+def load_yaml_model(path: Path, model: type[ModelT]) -> ModelT:
+    """Parse ``path`` as YAML and validate it against ``model``."""
+    try:
+        content = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc})") from exc
+    if not isinstance(content, dict):
+        raise ConfigError(f"{path}: expected a mapping of keys to values at the top level")
+    try:
+        return model.model_validate(content)
+    except ValidationError as exc:
+        raise ConfigError(describe_validation_error(path, exc)) from exc
