@@ -31,7 +31,9 @@ JOINT_POS = slice(6, 18)
 
 def episode_from_excerpt(csv_path: Path, instruction: str) -> dict:
     """One RLDS episode: the real 30-column state, every other field filled as the sample README says."""
-    state = np.loadtxt(csv_path, delimiter=",", dtype=np.float32, ndmin=2)
+    state = np.zeros((0, 30), np.float32)
+    if csv_path.stat().st_size:
+        state = np.loadtxt(csv_path, delimiter=",", dtype=np.float32, ndmin=2)
     n = len(state)
     joint_pos = state[:, JOINT_POS]
     action = np.concatenate([joint_pos[1:], joint_pos[-1:]])  # filled: next recorded joint offsets
@@ -63,12 +65,12 @@ def episode_from_excerpt(csv_path: Path, instruction: str) -> dict:
     return {"steps": steps, "episode_metadata": {"file_path": f"saytap_go1_excerpts/{csv_path.name}"}}
 
 
-def build(excerpts: Path, features_json: Path, out: Path) -> Path:
-    """Write the sample RLDS dataset under ``out`` and return its version directory."""
+def build(excerpts: Path, features_json: Path, out: Path, episodes: dict[str, str] = EPISODES) -> Path:
+    """Write the sample RLDS dataset under ``out`` (one episode per excerpt file) and return its version directory."""
     import tensorflow_datasets as tfds
 
     features = tfds.features.FeatureConnector.from_json(json.loads(features_json.read_text()))
-    episodes = [episode_from_excerpt(excerpts / name, text) for name, text in EPISODES.items()]
+    examples = [episode_from_excerpt(excerpts / name, text) for name, text in episodes.items()]
 
     class UtokyoSaytapConvertedExternallyToRlds(tfds.core.GeneratorBasedBuilder):
         """The SayTap sample, with the real dataset's name, version and features."""
@@ -89,7 +91,7 @@ def build(excerpts: Path, features_json: Path, out: Path) -> Path:
             return {"train": self._generate_examples()}
 
         def _generate_examples(self):
-            for index, episode in enumerate(episodes):
+            for index, episode in enumerate(examples):
                 yield index, episode
 
     UtokyoSaytapConvertedExternallyToRlds.name = DATASET_NAME

@@ -103,7 +103,7 @@ def check_finite(where: str, columns: dict[str, np.ndarray]) -> None:
         bad = ~np.isfinite(values)
         if bad.any():
             step = int(np.argmax(bad))
-            raise BadInputError(where, f"step {step}, {column}: {values[step]!r}, expected a finite number")
+            raise BadInputError(where, f"step {step}, {column}: {float(values[step])}, expected a finite number")
 
 
 def build_motion(

@@ -51,8 +51,10 @@ def _frame_width(fmt: str, location: str) -> int | None:
 
 
 def pick_card(fmt: str, location: str) -> DatasetCard:
-    """The dataset card for an input: by RLDS dataset name, or by the number of values per frame."""
+    """The dataset card for an input: the only card for its format, else by RLDS name or values per frame."""
     candidates = cards_for_format(fmt)
+    if len(candidates) == 1:
+        return candidates[0]  # the loader reports any mismatch per episode, naming the file
     if fmt == "rlds":
         name = rlds.open_builder(location).info.name
         matches = [card for card in candidates if card.rlds.dataset_name == name]

@@ -21,7 +21,7 @@ def _check_matrix(card: DatasetCard, matrix: np.ndarray, where: str, vector_name
     bad = ~np.isfinite(matrix)
     if bad.any():
         step, index = map(int, np.argwhere(bad)[0])
-        raise BadInputError(where, f"step {step}, {vector_name}[{index}]: {matrix[step, index]!r}, expected a finite number")
+        raise BadInputError(where, f"step {step}, {vector_name}[{index}]: {float(matrix[step, index])}, expected a finite number")
     return matrix
 
 

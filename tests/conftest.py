@@ -1,0 +1,50 @@
+"""Shared fixtures: the real data in ../shared/data (tests that need it skip when it is absent) and temp stores."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from robomimic_xfer.ingest import SAMPLE_LOCATION
+from robomimic_xfer.store import MotionStore
+
+SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+EXCERPT_FILES = ("trot_forward_slowly.csv", "trot_backward_slowly.csv", "bound_forward_slowly.csv")
+
+
+def shared_path(*parts: str) -> Path:
+    """A path under ../shared/data, or a skip when that data is not here."""
+    path = SHARED_DATA.joinpath(*parts)
+    if not path.exists():
+        pytest.skip(f"real data not available: {path}")
+    return path
+
+
+@pytest.fixture
+def excerpts_dir() -> Path:
+    return shared_path("saytap_go1_excerpts")
+
+
+@pytest.fixture
+def store(tmp_path: Path) -> MotionStore:
+    return MotionStore(tmp_path / "store")
+
+
+@pytest.fixture
+def sample_copy(tmp_path: Path) -> Path:
+    """A writable copy of the bundled RLDS sample."""
+    target = tmp_path / "rlds" / "0.1.0"
+    shutil.copytree(SAMPLE_LOCATION, target)
+    return target
+
+
+def csv_windows(excerpts: Path, out: Path, count: int, rows: int = 60) -> Path:
+    """``count`` CSV files, each a distinct window of real excerpt rows, in a fresh folder ``out``."""
+    out.mkdir(parents=True)
+    lines = [line for name in EXCERPT_FILES for line in (excerpts / name).read_text().splitlines()]
+    for index in range(count):
+        start = index * 7
+        (out / f"window_{index:03d}.csv").write_text("\n".join(lines[start : start + rows]) + "\n")
+    return out

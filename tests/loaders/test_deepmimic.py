@@ -1,0 +1,88 @@
+"""DeepMimic JSON clips: motion_imitation (Laikago) and AMP for hardware (A1), read from ../shared/data only."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from robomimic_xfer.ingest import IngestError, ingest
+from tests.conftest import shared_path
+
+
+def test_laikago_clips_become_upright_unitree_convention_motions(store):
+    clips = shared_path("motion_imitation", "motions")
+    report = ingest(str(clips), store)
+    assert len(report.added) == len(list(clips.glob("*.txt")))
+    rows = store.catalog().set_index("label")
+    assert (rows["robot"] == "laikago").all() and (rows["licence"] == "CC-BY-NC-4.0").all()
+    motion = store.load(rows.loc["dog pace", "motion_id"])
+    assert motion.fps == pytest.approx(1 / 0.01667)
+    quat = motion.field("base_quat")
+    # After removing the clip's base rotation the body is upright: its z axis points up (w, x, y, z).
+    body_z_up = 1 - 2 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
+    assert body_z_up.min() > 0.95
+    # Dog pace moves forward along +x; Unitree-convention thigh angles are positive, knees negative.
+    assert np.diff(motion.field("base_pos")[:, 0]).mean() > 0
+    joint_pos = motion.frames
+    assert (joint_pos[[f"joint_pos_{leg}_HFE" for leg in ("FL", "FR", "HL", "HR")]] > 0).all().all()
+    assert (joint_pos[[f"joint_pos_{leg}_KFE" for leg in ("FL", "FR", "HL", "HR")]] < 0).all().all()
+    assert motion.joint_names[3:6] == ["FR_hip_joint", "FR_thigh_joint", "FR_calf_joint"]
+
+
+def test_laikago_joint_conversion_matches_the_card(store):
+    clip = shared_path("motion_imitation", "motions", "dog_trot.txt")
+    frames = np.array(json.loads(clip.read_text())["Frames"])
+    motion = store.load(ingest(str(clip), store).added[0])
+    # Data FR leg is columns 7-9: hip direction -1, thigh +0.6, calf -0.66.
+    np.testing.assert_allclose(motion.frames["joint_pos_FR_HAA"], -frames[:, 7])
+    np.testing.assert_allclose(motion.frames["joint_pos_FR_HFE"], frames[:, 8] + 0.6)
+    np.testing.assert_allclose(motion.frames["joint_pos_FR_KFE"], frames[:, 9] - 0.66)
+
+
+def test_amp_a1_clips_keep_velocities_in_the_base_frame(store):
+    clip = shared_path("amp_for_hardware", "mocap_motions_a1", "trot0.txt")
+    frames = np.array(json.loads(clip.read_text())["Frames"])
+    motion = store.load(ingest(str(clip), store).added[0])
+    assert motion.robot == "a1" and motion.num_frames == len(frames)
+    wxyz = frames[:, [6, 3, 4, 5]]
+    np.testing.assert_allclose(motion.field("base_quat"), wxyz / np.linalg.norm(wxyz, axis=1, keepdims=True))
+    np.testing.assert_allclose(motion.field("joint_vel")[:, :3], frames[:, 37:40])
+    np.testing.assert_allclose(motion.field("base_lin_vel"), frames[:, 31:34])
+
+
+def _clip(tmp_path, edit):
+    clip = json.loads(shared_path("motion_imitation", "motions", "dog_pace.txt").read_text())
+    edit(clip)
+    path = tmp_path / "edited.txt"
+    path.write_text(json.dumps(clip))
+    return path
+
+
+def test_frames_of_different_lengths(tmp_path, store):
+    path = _clip(tmp_path, lambda clip: clip["Frames"][4].pop())
+    with pytest.raises(IngestError, match="edited.txt: frame 4 has 18 values, expected 19 like frame 0"):
+        ingest(str(path), store, dataset="motion_imitation_laikago")
+    assert store.catalog().empty
+
+
+def test_missing_key_bad_json_and_bad_quaternion(tmp_path, store):
+    with pytest.raises(IngestError, match="missing key 'FrameDuration'"):
+        ingest(str(_clip(tmp_path, lambda clip: clip.pop("FrameDuration"))), store, dataset="motion_imitation_laikago")
+    (tmp_path / "broken.txt").write_text('{"Frames": [[1, 2,')
+    with pytest.raises(IngestError, match="broken.txt: not valid JSON"):
+        ingest(str(tmp_path / "broken.txt"), store, dataset="motion_imitation_laikago")
+
+    def zero_quaternion(clip):
+        clip["Frames"][2][3:7] = [0, 0, 0, 0]
+
+    with pytest.raises(IngestError, match="step 2, base quaternion has norm 0.0000"):
+        ingest(str(_clip(tmp_path, zero_quaternion)), store, dataset="motion_imitation_laikago")
+
+
+def test_a_card_is_picked_by_frame_width_or_refused(tmp_path, store):
+    path = tmp_path / "odd.txt"
+    path.write_text(json.dumps({"FrameDuration": 0.02, "Frames": [[0.0] * 25]}))
+    with pytest.raises(Exception, match="no single dataset card fits deepmimic frames of 25 values"):
+        ingest(str(path), store)

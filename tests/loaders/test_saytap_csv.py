@@ -1,0 +1,83 @@
+"""The SayTap CSV loader on the real excerpts, and its bad-input errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from robomimic_xfer.errors import BadInputError
+from robomimic_xfer.ingest import IngestError, ingest
+from robomimic_xfer.loaders import detect_format
+from tests.conftest import EXCERPT_FILES
+
+
+def test_real_excerpts_ingest_with_labels_from_file_names(excerpts_dir, store):
+    report = ingest(str(excerpts_dir), store)
+    assert len(report.added) == 3 and not report.bad
+    rows = store.catalog().set_index("label")
+    assert set(rows.index) == {"trot forward slowly", "trot backward slowly", "bound forward slowly"}
+    assert (rows["num_frames"] == 300).all() and (rows["robot"] == "go1").all()
+    motion = store.load(rows.loc["bound forward slowly", "motion_id"])
+    recorded = np.loadtxt(excerpts_dir / "bound_forward_slowly.csv", delimiter=",")
+    np.testing.assert_allclose(motion.field("joint_pos"), recorded[:, 6:18] + [0.0, 0.8, -1.7] * 4)
+    np.testing.assert_allclose(motion.field("joint_vel"), recorded[:, 18:30])
+
+
+def test_format_is_detected_from_the_path(excerpts_dir):
+    assert detect_format(str(excerpts_dir)) == "saytap-csv"
+    assert detect_format(str(excerpts_dir / EXCERPT_FILES[0])) == "saytap-csv"
+
+
+def _write(tmp_path, excerpts_dir, edit):
+    lines = (excerpts_dir / EXCERPT_FILES[0]).read_text().splitlines()[:20]
+    path = tmp_path / "edited.csv"
+    path.write_text("\n".join(edit(lines)) + "\n")
+    return path
+
+
+def test_wrong_column_count_names_file_and_row(tmp_path, excerpts_dir, store):
+    path = _write(tmp_path, excerpts_dir, lambda lines: lines[:5] + [lines[5].rsplit(",", 1)[0]] + lines[6:])
+    with pytest.raises(IngestError, match=r"edited.csv: row 6 has 29 columns, expected 30"):
+        ingest(str(path), store)
+    assert store.catalog().empty
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf"])
+def test_non_finite_value_names_step_and_column(tmp_path, excerpts_dir, store, value):
+    def poison(lines):
+        cells = lines[3].split(",")
+        cells[20] = value
+        return lines[:3] + [",".join(cells)] + lines[4:]
+
+    with pytest.raises(IngestError, match=r"edited.csv: step 3, row\[20\]: .*expected a finite number"):
+        ingest(str(_write(tmp_path, excerpts_dir, poison)), store)
+
+
+def test_text_in_a_number_column(tmp_path, excerpts_dir, store):
+    path = _write(tmp_path, excerpts_dir, lambda lines: lines[:2] + ["x" + lines[2]] + lines[3:])
+    with pytest.raises(IngestError, match=r"edited.csv: row 3: could not convert"):
+        ingest(str(path), store)
+
+
+def test_empty_file_and_missing_path(tmp_path, store):
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(IngestError, match="empty.csv: empty episode"):
+        ingest(str(tmp_path / "empty.csv"), store)
+    with pytest.raises(BadInputError, match="no such file or directory"):
+        ingest(str(tmp_path / "nowhere.csv"), store)
+
+
+def test_binary_file_is_not_read_as_text(tmp_path, store):
+    (tmp_path / "binary.csv").write_bytes(bytes(range(256)))
+    with pytest.raises(IngestError, match="binary.csv: not a text file"):
+        ingest(str(tmp_path / "binary.csv"), store)
+
+
+def test_skip_bad_stores_the_good_files_of_a_folder(tmp_path, excerpts_dir, store):
+    folder = tmp_path / "mixed"
+    folder.mkdir()
+    (folder / "good.csv").write_text((excerpts_dir / EXCERPT_FILES[1]).read_text())
+    (folder / "short.csv").write_text("1,2,3\n")
+    report = ingest(str(folder), store, skip_bad=True)
+    assert len(report.added) == 1 and "short.csv" in str(report.bad[0])
+    assert list(store.catalog()["label"]) == ["good"]
