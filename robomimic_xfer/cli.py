@@ -76,11 +76,12 @@ def ingest(
     motion_store = MotionStore(store)
     report = run_ingest(source, motion_store, fmt=fmt, dataset=dataset, skip_bad=skip_bad, show_progress=err.is_terminal)
     for error in report.bad:
-        err.print(f"[yellow]skipped[/yellow] {error}", highlight=False)
+        err.print(f"[yellow]skipped[/yellow] {error}", highlight=False, soft_wrap=True)
     out.print(
         f"{len(report.added)} motion(s) added, {len(report.existing)} already stored, "
         f"{len(report.bad)} bad episode(s) skipped; store: {motion_store.root}",
         highlight=False,
+        soft_wrap=True,
     )
 
 
@@ -119,5 +120,5 @@ def main() -> None:
     try:
         app()
     except XferError as exc:
-        err.print(f"[red]error:[/red] {exc}", highlight=False)
+        err.print(f"[red]error:[/red] {exc}", highlight=False, soft_wrap=True)
         sys.exit(1)

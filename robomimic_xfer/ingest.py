@@ -74,6 +74,6 @@ def ingest(
     if bad and not skip_bad:
         raise IngestError(bad)
     report = IngestReport(bad=bad)
-    for motion in motions:
-        (report.added if store.add(motion) else report.existing).append(motion.motion_id)
+    for motion, added in zip(motions, store.add_many(motions)):
+        (report.added if added else report.existing).append(motion.motion_id)
     return report

@@ -145,10 +145,10 @@ def build_motion(
     ordered = [c for name in FIELDS for c in field_columns(name, canonical_joints) if c in data]
     digest = content_hash(robot, stage, fps, joint_names, data)
     num = lengths.pop()
-    frames = pd.DataFrame({"frame": np.arange(num, dtype=np.int32), "time": np.arange(num) / float(fps)})
+    columns = {"frame": np.arange(num, dtype=np.int32), "time": np.arange(num) / float(fps)}
     for column in ordered:
-        values = data[column]
-        frames[column] = values.astype(bool) if column.startswith("contact_") else values.astype(np.float64)
+        columns[column] = data[column].astype(bool if column.startswith("contact_") else np.float64)
+    frames = pd.DataFrame(columns)
     return Motion(
         motion_id=f"{id_prefix}-{slugify(label)}-{digest[:8]}",
         source=source,

@@ -1,7 +1,8 @@
 """RLDS datasets (Open X-Embodiment) through tensorflow-datasets, local or ``gs://``.
 
-Shards are read one at a time so that a corrupt shard is named and, with ``--skip-bad``, the others still load.
-Each episode's steps are decoded as one batch, never step by step. TensorFlow is imported here only.
+The builder (``tfds.builder_from_directory``) gives the splits, shards and serialized feature spec; each episode
+record is parsed for just the dataset card's fields, all steps at once. Shards are read one at a time so that a
+corrupt shard is named and, with ``--skip-bad``, the others still load. TensorFlow is imported here only.
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ from ..motion import Motion, Provenance
 from .frames import motion_from_frames
 
 FORMAT = "rlds"
-MAX_STEPS_PER_EPISODE = 10_000_000
 
 
 def _tfds():
@@ -53,77 +53,79 @@ def _lookup(tree, key: str):
     return node
 
 
-def _check_keys(builder, card: DatasetCard, location: str) -> None:
-    features = builder.info.features
-    keys = [card.rlds.frame_vector, card.rlds.label, card.rlds.source_file]
-    for key in filter(None, keys):
+def _parse_spec(builder, card: DatasetCard, location: str) -> dict:
+    """``tf.io`` parsing specs for just the card's keys, from the dataset's own serialized feature info."""
+    tf, _ = _tfds()
+    info = builder.info.features.get_serialized_info()
+    spec = {}
+    for key in filter(None, (card.rlds.frame_vector, card.rlds.label, card.rlds.source_file)):
         try:
-            _lookup(features, key)
-        except KeyError:
-            top = ", ".join(sorted(features.keys()))
+            tensor = _lookup(info, key)
+        except (KeyError, TypeError):
+            top = ", ".join(sorted(info))
             raise BadInputError(location, f"field {key!r} (card {card.name}) not in the dataset's features (top level: {top})") from None
+        dtype = tensor.tf_dtype
+        sequence = bool(tensor.shape) and tensor.shape[0] is None
+        spec[key] = (tf.io.VarLenFeature(dtype) if sequence else tf.io.FixedLenFeature(tensor.shape, dtype), tensor.shape)
+    return spec
 
 
-def _skip_images(features) -> dict:
-    """Decoders that leave every image feature undecoded (locomotion data carries dummy images)."""
-    decoders = {}
-    for name, feature in features.items():
-        inner = getattr(feature, "feature", feature)
-        if hasattr(inner, "items"):
-            nested = _skip_images(inner)
-            if nested:
-                decoders[name] = nested
-        elif type(inner).__name__ == "Image":
-            decoders[name] = _tfds()[1].decode.SkipDecoding()
-    return decoders
+def _parser(spec: dict):
+    tf, _ = _tfds()
+    features = {key: feature for key, (feature, _) in spec.items()}
+
+    def parse(serialized):
+        parsed = tf.io.parse_single_example(serialized, features)
+        return {key: tf.sparse.to_dense(v) if isinstance(v, tf.sparse.SparseTensor) else v for key, v in parsed.items()}
+
+    return parse
 
 
 def _text(value) -> str:
-    value = value.numpy() if hasattr(value, "numpy") else value
-    if isinstance(value, np.ndarray):
-        value = value.reshape(-1)[0] if value.size else b""
-    return value.decode() if isinstance(value, bytes) else str(value)
+    value = np.asarray(value).reshape(-1)
+    if not value.size:
+        return ""
+    return value[0].decode() if isinstance(value[0], bytes) else str(value[0])
 
 
 def iter_episodes(location: str, card: DatasetCard) -> Iterator[Motion | BadInputError]:
-    """One raw motion per episode, in split and shard order, or the BadInputError an episode or shard produced."""
-    tf, tfds = _tfds()
+    """One raw motion per episode, in split and shard order, or the BadInputError an episode or shard produced.
+
+    Only the card's fields are parsed, each episode's steps at once: never step by step, images never decoded.
+    """
+    tf, _ = _tfds()
     builder = open_builder(location)
-    _check_keys(builder, card, location)
-    features = builder.info.features
-    decoders = _skip_images(features)
-    steps_key = card.rlds.frame_vector.split("/")[0]
+    spec = _parse_spec(builder, card, location)
+    parse = _parser(spec)
     for split_name, split in builder.info.splits.items():
         index = 0
         for instruction in split.file_instructions:
             shard = os.fspath(instruction.filename)
-            records = tf.data.TFRecordDataset(shard)
             try:
-                for serialized in records:
+                for episode in tf.data.TFRecordDataset(shard).map(parse).as_numpy_iterator():
                     where = f"{shard}, episode {index} of split {split_name}"
+                    yield _episode_motion(episode, spec, card, shard, where, f"{split_name}/{index}")
                     index += 1
-                    episode = features.deserialize_example(serialized, decoders=decoders)
-                    yield _episode_motion(episode, steps_key, card, shard, where, split_name, index - 1)
             except tf.errors.OpError as exc:
                 yield BadInputError(shard, f"corrupt or truncated tfrecord shard after {index} episodes ({exc.message.splitlines()[0]})")
 
 
-def _episode_motion(episode, steps_key: str, card: DatasetCard, shard: str, where: str, split: str, index: int):
+def _episode_motion(episode: dict, spec: dict, card: DatasetCard, shard: str, where: str, episode_key: str):
+    keys = card.rlds
+    frame_shape = spec[keys.frame_vector][1]
     try:
-        batch = next(iter(episode[steps_key].batch(MAX_STEPS_PER_EPISODE)), None)
-        if batch is None:
-            raise BadInputError(where, "empty episode: 0 steps, expected at least 1")
-        tree = {steps_key: batch, **{k: v for k, v in episode.items() if k != steps_key}}
-        label = _text(_lookup(tree, card.rlds.label)) if card.rlds.label else ""
-        params = {"rlds_file_path": _text(_lookup(tree, card.rlds.source_file))} if card.rlds.source_file else {}
         return motion_from_frames(
             card,
-            _lookup(tree, card.rlds.frame_vector).numpy(),
+            episode[keys.frame_vector].reshape(-1, *frame_shape[1:]),
             fps=card.fps or 50.0,
-            label=label or f"episode {index}",
-            provenance=Provenance(source_file=shard, source_episode=f"{split}/{index}", params=params),
+            label=(_text(episode[keys.label]) if keys.label else "") or f"episode {episode_key}",
+            provenance=Provenance(
+                source_file=shard,
+                source_episode=episode_key,
+                params={"rlds_file_path": _text(episode[keys.source_file])} if keys.source_file else {},
+            ),
             where=where,
-            vector_name=card.rlds.frame_vector,
+            vector_name=keys.frame_vector,
         )
     except BadInputError as exc:
         return exc

@@ -17,6 +17,7 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -80,30 +81,40 @@ class MotionStore:
 
     def add(self, motion: Motion) -> bool:
         """Store ``motion``; return False (and touch nothing) if the store already holds it."""
+        return self.add_many([motion])[0]
+
+    def add_many(self, motions: list[Motion]) -> list[bool]:
+        """Store each motion not yet stored, committing the catalog after each; True where a motion was added."""
         self.root.mkdir(parents=True, exist_ok=True)
+        added = []
         with self._lock:
             rows = read_catalog(self.catalog_path)
-            existing = rows[rows["motion_id"] == motion.motion_id]
-            if len(existing):
-                if existing["content_hash"].iloc[0] != motion.content_hash:
+            for motion in motions:
+                existing = rows[rows["motion_id"] == motion.motion_id]
+                if len(existing) and existing["content_hash"].iloc[0] != motion.content_hash:
                     raise XferError(f"motion id {motion.motion_id} is already stored with different content")
-                return False
-            if not (self.root / "info.json").exists():
-                info = {"format": STORE_FORMAT, "schema_version": SCHEMA_VERSION}
-                write_text_atomic(json.dumps(info, indent=2) + "\n", self.root / "info.json")
-            path = self.motion_path(motion.stage, motion.robot, motion.motion_id)
-            write_parquet_atomic(self._frames_table(motion), path)
-            row = motion.catalog_row() | {"path": path.relative_to(self.root).as_posix()}
-            new_rows = pd.DataFrame([row]) if rows.empty else pd.concat([rows, pd.DataFrame([row])], ignore_index=True)
-            write_catalog(new_rows, self.catalog_path, _file_metadata())
-            return True
+                added.append(existing.empty)
+                if existing.empty:
+                    rows = self._commit(motion, rows)
+        return added
+
+    def _commit(self, motion: Motion, rows: pd.DataFrame) -> pd.DataFrame:
+        """Write the motion file, then the catalog with its row: the order that keeps a crash harmless."""
+        if not (self.root / "info.json").exists():
+            info = {"format": STORE_FORMAT, "schema_version": SCHEMA_VERSION}
+            write_text_atomic(json.dumps(info, indent=2) + "\n", self.root / "info.json")
+        path = self.motion_path(motion.stage, motion.robot, motion.motion_id)
+        write_parquet_atomic(self._frames_table(motion), path)
+        row = pd.DataFrame([motion.catalog_row() | {"path": path.relative_to(self.root).as_posix()}])
+        rows = row if rows.empty else pd.concat([rows, row], ignore_index=True)
+        write_catalog(rows, self.catalog_path, _file_metadata())
+        return rows
 
     def _frames_table(self, motion: Motion) -> pa.Table:
-        table = pa.Table.from_pandas(motion.frames, preserve_index=False)
-        ids = pa.DictionaryArray.from_arrays(pa.array([0] * motion.num_frames, pa.int32()), pa.array([motion.motion_id]))
-        table = table.add_column(0, "motion_id", ids)
+        ids = pa.DictionaryArray.from_arrays(pa.array(np.zeros(motion.num_frames, np.int32)), pa.array([motion.motion_id]))
+        columns = {"motion_id": ids} | {name: pa.array(motion.frames[name].to_numpy()) for name in motion.frames.columns}
         metadata = _file_metadata() | {b"xfer.motion": json.dumps(motion.catalog_row()).encode()}
-        return table.replace_schema_metadata(metadata)
+        return pa.table(columns).replace_schema_metadata(metadata)
 
     def row(self, motion_id: str) -> pd.Series:
         """The catalog row of ``motion_id``; the error lists close ids when it is unknown."""

@@ -1,0 +1,78 @@
+"""The ``xfer`` command line: help, ingest, motions, and errors with a non-zero exit and no traceback."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from typer.testing import CliRunner
+
+from robomimic_xfer.cli import app
+
+runner = CliRunner()
+VERBS = ("ingest", "motions")
+
+
+def _xfer(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "robomimic_xfer", *args], capture_output=True, text=True, env=env)
+
+
+@pytest.mark.parametrize("verb", VERBS)
+def test_every_verb_has_help(verb):
+    result = runner.invoke(app, [verb, "--help"])
+    assert result.exit_code == 0 and "--store" in result.output
+
+
+def test_top_level_help_lists_the_verbs():
+    result = runner.invoke(app, ["--help"])
+    assert result.exit_code == 0 and all(verb in result.output for verb in VERBS)
+
+
+def test_ingest_the_bundled_sample_then_list_and_filter(tmp_path):
+    store = str(tmp_path / "store")
+    result = runner.invoke(app, ["ingest", "--store", store])
+    assert result.exit_code == 0, result.output
+    assert "3 motion(s) added" in result.output
+    listed = runner.invoke(app, ["motions", "--store", store, "--json"])
+    rows = [json.loads(line) for line in listed.output.splitlines()]
+    assert {row["label"] for row in rows} == {"trot forward slowly", "trot backward slowly", "bound forward slowly"}
+    assert "0 motion(s)" in runner.invoke(app, ["motions", "--store", store, "--robot", "solo8"]).output
+    assert "3 motion(s)" in runner.invoke(app, ["motions", "--store", store, "--stage", "raw", "--source", "utokyo_saytap"]).output
+
+
+def test_store_from_environment_and_errors_exit_non_zero(tmp_path):
+    env = {"XFER_STORE": str(tmp_path / "env-store"), "PATH": ""}
+    missing = _xfer("ingest", "--from", str(tmp_path / "nowhere"), env=env)
+    assert missing.returncode == 1
+    assert "error:" in missing.stderr and "nowhere: no such file or directory" in missing.stderr
+    assert "Traceback" not in missing.stderr
+    bad_stage = _xfer("motions", "--stage", "cooked", env=env)
+    assert bad_stage.returncode == 1 and "expected one of raw, processed, retargeted" in bad_stage.stderr
+    assert not (tmp_path / "env-store" / "catalog.parquet").exists()
+
+
+def test_skip_bad_reports_and_exits_zero(tmp_path, excerpts_dir):
+    folder = tmp_path / "mixed"
+    folder.mkdir()
+    (folder / "good.csv").write_text((excerpts_dir / "trot_forward_slowly.csv").read_text())
+    (folder / "bad.csv").write_text("1,2\n")
+    store = str(tmp_path / "store")
+    failed = runner.invoke(app, ["ingest", "--from", str(folder), "--store", store])
+    assert failed.exit_code != 0
+    result = runner.invoke(app, ["ingest", "--from", str(folder), "--store", store, "--skip-bad"])
+    assert result.exit_code == 0 and "1 motion(s) added" in result.output and "1 bad episode(s) skipped" in result.output
+
+
+def test_commands_that_do_not_read_rlds_do_not_import_tensorflow(tmp_path):
+    code = (
+        "import sys\n"
+        "from typer.testing import CliRunner\n"
+        "from robomimic_xfer.cli import app\n"
+        f"result = CliRunner().invoke(app, ['motions', '--store', {str(tmp_path)!r}])\n"
+        "assert result.exit_code == 0, result.output\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in ('tensorflow', 'tensorflow_datasets')))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"
