@@ -67,6 +67,7 @@ def ingest(
     """Ingest ``location`` (the bundled SayTap sample when None) into ``store``."""
     location = str(location or SAMPLE_LOCATION)
     fmt = fmt or detect_format(location)
+    loader_for(fmt)  # an unknown --format fails here, naming the known ones
     card = load_card(dataset) if dataset else pick_card(fmt, location)
     if fmt not in card.formats:
         raise XferError(f"dataset card {card.name} does not describe {fmt} input (it lists {', '.join(card.formats)})")
