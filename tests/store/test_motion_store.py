@@ -15,7 +15,7 @@ import pytest
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.ingest import ingest
 from robomimic_xfer.motion import SCHEMA_VERSION
-from robomimic_xfer.store import MotionStore, motion_store
+from robomimic_xfer.store import MotionStore, atomic, motion_store
 from tests.conftest import csv_windows
 
 
@@ -23,8 +23,8 @@ def _snapshot(root: Path) -> dict[str, tuple[int, bytes]]:
     return {str(p.relative_to(root)): (p.stat().st_mtime_ns, p.read_bytes()) for p in root.rglob("*") if p.is_file()}
 
 
-def test_round_trip_keeps_frames_and_metadata(excerpts_dir, store):
-    motion_id = ingest(str(excerpts_dir), store).added[0]
+def test_round_trip_keeps_frames_and_metadata(store):
+    motion_id = ingest(None, store).added[0]
     motion = store.load(motion_id)
     again = store.load(motion_id)
     pd.testing.assert_frame_equal(motion.frames, again.frames)
@@ -35,15 +35,15 @@ def test_round_trip_keeps_frames_and_metadata(excerpts_dir, store):
     assert row["toolkit_version"] and row["schema_version"] == SCHEMA_VERSION
 
 
-def test_files_carry_the_schema_version(excerpts_dir, store):
-    motion_id = ingest(str(excerpts_dir), store).added[0]
+def test_files_carry_the_schema_version(store):
+    motion_id = ingest(None, store).added[0]
     for path in (store.catalog_path, store.root / store.row(motion_id)["path"]):
         assert pq.read_schema(path).metadata[b"xfer.schema_version"] == str(SCHEMA_VERSION).encode()
     assert json.loads((store.root / "info.json").read_text())["schema_version"] == SCHEMA_VERSION
 
 
-def test_pyarrow_dataset_and_duckdb_read_the_store_directly(excerpts_dir, store):
-    ingest(str(excerpts_dir), store)
+def test_pyarrow_dataset_and_duckdb_read_the_store_directly(store):
+    ingest(None, store)
     table = pads.dataset(store.root / "motions", format="parquet", partitioning="hive").to_table()
     assert table.num_rows == 900 and set(table.column("robot").to_pylist()) == {"go1"}
     con = duckdb.connect()
@@ -56,15 +56,15 @@ def test_pyarrow_dataset_and_duckdb_read_the_store_directly(excerpts_dir, store)
     assert [label for (label,) in labels] == ["bound forward slowly", "trot backward slowly", "trot forward slowly"]
 
 
-def test_ingesting_twice_adds_nothing_and_changes_no_file(excerpts_dir, store):
-    ingest(str(excerpts_dir), store)
+def test_ingesting_twice_adds_nothing_and_changes_no_file(store):
+    ingest(None, store)
     before = _snapshot(store.root)
-    report = ingest(str(excerpts_dir), store)
+    report = ingest(None, store)
     assert report.added == [] and len(report.existing) == 3
     assert _snapshot(store.root) == before
 
 
-def test_crash_between_motion_file_and_catalog_keeps_earlier_motions(excerpts_dir, store, monkeypatch):
+def test_crash_between_motion_file_and_catalog_keeps_earlier_motions(store, monkeypatch):
     calls = {"n": 0}
     real_write = motion_store.write_catalog
 
@@ -76,35 +76,38 @@ def test_crash_between_motion_file_and_catalog_keeps_earlier_motions(excerpts_di
 
     monkeypatch.setattr(motion_store, "write_catalog", crash_on_second)
     with pytest.raises(KeyboardInterrupt):
-        ingest(str(excerpts_dir), store)
+        ingest(None, store)
     monkeypatch.undo()
     survivors = store.catalog()
     assert len(survivors) == 1
     store.load(survivors["motion_id"][0])  # still readable
     assert not list(store.root.rglob("*.tmp"))
     # The next ingest finishes the job: the unlisted motion file is replaced and listed.
-    report = ingest(str(excerpts_dir), store)
+    report = ingest(None, store)
     assert len(report.added) == 2 and len(store.catalog()) == 3
 
 
-def test_crash_while_writing_a_file_leaves_the_old_file(excerpts_dir, store, monkeypatch):
-    ingest(str(excerpts_dir / "trot_forward_slowly.csv"), store)
-    catalog_before = store.catalog_path.read_bytes()
+def test_crash_while_writing_a_file_leaves_the_old_files(store, monkeypatch):
+    real_write = atomic.pq.write_table
+    calls = {"n": 0}
 
-    def half_written(table, handle, **kwargs):
-        handle.write(b"PAR1 partial")
-        raise KeyboardInterrupt("killed mid-write")
+    def half_written_third(table, handle, **kwargs):
+        calls["n"] += 1  # writes: motion 1, catalog, motion 2, ...
+        if calls["n"] == 3:
+            handle.write(b"PAR1 partial")
+            raise KeyboardInterrupt("killed mid-write")
+        return real_write(table, handle, **kwargs)
 
-    monkeypatch.setattr("robomimic_xfer.store.atomic.pq.write_table", half_written)
+    monkeypatch.setattr(atomic.pq, "write_table", half_written_third)
     with pytest.raises(KeyboardInterrupt):
-        ingest(str(excerpts_dir / "trot_backward_slowly.csv"), store)
+        ingest(None, store)
     monkeypatch.undo()
-    assert store.catalog_path.read_bytes() == catalog_before
+    assert len(store.catalog()) == 1
     assert not list(store.root.rglob("*.tmp")) and len(list(store.root.rglob("*.parquet"))) == 2
 
 
-def test_leftover_temporary_files_are_invisible_to_readers(excerpts_dir, store):
-    motion_id = ingest(str(excerpts_dir), store).added[0]
+def test_leftover_temporary_files_are_invisible_to_readers(store):
+    motion_id = ingest(None, store).added[0]
     partition = (store.root / store.row(motion_id)["path"]).parent
     (partition / f".{motion_id}.parquet.123.abcd.tmp").write_bytes(b"half a file")
     table = pads.dataset(store.root / "motions", format="parquet", partitioning="hive").to_table()
