@@ -115,6 +115,53 @@ def motions(
     out.print(table)
 
 
+robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)
+app.add_typer(robots_app, name="robots")
+RobotArgument = Annotated[str, typer.Argument(help="A shipped robot's name (see `xfer robots list`) or a robot YAML path.")]
+
+
+@robots_app.command("list")
+def robots_list() -> None:
+    """List the shipped robots."""
+    from .robots import list_robots, load_robot_spec
+
+    table = Table(title="shipped robots (robots/*.yaml)")
+    for column in ("name", "URDF", "description"):
+        table.add_column(column)
+    for name in list_robots():
+        config = load_robot_spec(name).config
+        table.add_row(name, config.urdf, config.description)
+    out.print(table)
+
+
+@robots_app.command("show")
+def robots_show(robot: RobotArgument) -> None:
+    """Print a robot's morphology descriptor: legs, joints and their roles, segment lengths, limits, stance."""
+    from .robots import load_morphology
+    from .robots.report import joints_table, legs_table, summary_table
+
+    morphology = load_morphology(robot)
+    for table in (summary_table(morphology), legs_table(morphology), joints_table(morphology)):
+        out.print(table)
+
+
+@robots_app.command("check")
+def robots_check(
+    robot: RobotArgument,
+    seconds: Annotated[float, typer.Option(min=0.1, help="How long to hold the standing pose, simulated seconds.")] = 2.0,
+) -> None:
+    """Load a robot, derive its morphology, build its MuJoCo model and stand it under PD; exit 1 if it fails."""
+    from .robots import load_sim_model
+    from .robots.report import check_problems, check_table
+    from .robots.stand import stand
+
+    sim = load_sim_model(robot)
+    report = stand(sim, seconds)
+    out.print(check_table(sim, report))
+    if check_problems(report):
+        raise typer.Exit(1)
+
+
 def main() -> None:
     """Console entry point: run the app and turn toolkit errors into a message and exit status 1."""
     try:

@@ -1,0 +1,127 @@
+"""Robot YAML files (``robots/<name>.yaml``): the schema, the registry of shipped robots, and URDF lookup.
+
+Every key is documented in docs/robots.md. Checks that need the URDF (joint and frame names, quadruped shape)
+happen when the morphology is derived, with errors that name the YAML file and the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+from ..canonical import CANONICAL_JOINTS, LEGS
+from ..errors import XferError
+from ..yaml_config import ConfigError, load_yaml_model
+
+ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Standing(_Strict):
+    """The standing pose: every actuated joint's angle by the robot's joint name, and optionally the base height."""
+
+    joints: dict[str, float]
+    base_height: float | None = Field(default=None, gt=0)
+
+
+class PDGains(_Strict):
+    """Joint PD gains for u = kp (q_target - q) + kd (qdot_target - qdot), and where the values come from."""
+
+    kp: float = Field(gt=0)
+    kd: float = Field(ge=0)
+    source: str
+
+
+class TorqueLimits(_Strict):
+    """Torque limit in Nm for every joint (``default``) and per joint name; the URDF's effort limits when absent."""
+
+    default: float | None = Field(default=None, gt=0)
+    joints: dict[str, float] = {}
+    source: str
+
+
+class JointLimits(_Strict):
+    """Joint position limits in rad, by joint name, replacing the URDF's (e.g. Solo's +-10 rad placeholders)."""
+
+    joints: dict[str, tuple[float, float]]
+    source: str
+
+    @field_validator("joints")
+    @classmethod
+    def _ordered(cls, joints: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+        for name, (low, high) in joints.items():
+            if not low < high:
+                raise ValueError(f"{name}: lower limit {low} is not below upper limit {high}")
+        return joints
+
+
+class Overrides(_Strict):
+    """Replacements for derived values, for URDFs where derivation guesses wrong."""
+
+    canonical_joints: dict[str, str] = {}  # robot joint name -> canonical joint (leg and role)
+    foot_radius: float | None = Field(default=None, ge=0)
+
+    @field_validator("canonical_joints")
+    @classmethod
+    def _canonical(cls, mapping: dict[str, str]) -> dict[str, str]:
+        for joint, canonical in mapping.items():
+            if canonical not in CANONICAL_JOINTS:
+                raise ValueError(f"{joint}: {canonical!r} is not <FL|FR|HL|HR>_<HAA|HFE|KFE>")
+        return mapping
+
+
+class RobotConfig(_Strict):
+    """One robot: where its URDF is, and what the URDF does not say."""
+
+    name: str = Field(pattern=r"^[a-z0-9_]+$")
+    description: str = ""
+    urdf: str
+    base_link: str | None = None
+    feet: dict[str, str] | None = None
+    standing: Standing
+    pd: PDGains
+    torque_limits: TorqueLimits | None = None
+    joint_limits: JointLimits | None = None
+    overrides: Overrides = Overrides()
+
+    @field_validator("feet")
+    @classmethod
+    def _four_legs(cls, feet: dict[str, str] | None) -> dict[str, str] | None:
+        if feet is not None and sorted(feet) != sorted(LEGS):
+            raise ValueError(f"expected one foot frame for each leg {', '.join(LEGS)}, got {', '.join(feet) or 'none'}")
+        return feet
+
+
+class RobotSpec:
+    """A validated robot YAML and the file it came from (relative URDF paths resolve against it)."""
+
+    def __init__(self, config: RobotConfig, path: Path):
+        self.config = config
+        self.path = path
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    def error(self, key: str, problem: str) -> ConfigError:
+        """A ConfigError naming this robot's YAML file and ``key``."""
+        return ConfigError(f"{self.path}: {key}: {problem}")
+
+
+def list_robots() -> list[str]:
+    """Names of the shipped robots."""
+    return sorted(path.stem for path in ROBOTS_DIR.glob("*.yaml"))
+
+
+def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
+    """A shipped robot by name (``solo8``), or any robot YAML by path."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = ROBOTS_DIR / f"{name_or_path}.yaml"
+        if not path.exists():
+            raise XferError(f"no robot {str(name_or_path)!r}; shipped robots: {', '.join(list_robots())} (or pass a YAML path)")
+    return RobotSpec(load_yaml_model(path, RobotConfig), path.resolve())

@@ -1,0 +1,292 @@
+"""MuJoCo models built from a robot's URDF and YAML through ``mujoco.MjSpec``, cached on disk.
+
+The URDF is patched before MuJoCo reads it: visuals dropped (MuJoCo cannot read the .dae meshes most URDFs use for
+them), ``package://`` collision meshes resolved, collision meshes in formats MuJoCo cannot read dropped (and
+reported), inertias that are not positive definite made so, links kept as bodies (so feet stay bodies of their
+own) and links without inertial data left massless (so the total mass matches Pinocchio). Then a free base, a
+floor, a 1 kHz ``implicitfast`` timestep and one PD actuator per joint are added:
+
+    u = kp (q_target - q) + kd (qdot_target - qdot), clipped to the torque limit,
+
+as a MuJoCo ``general`` actuator with gain kp and bias (0, -kp, -kd); its control input is
+``q_target + (kd / kp) qdot_target`` (see ``SimModel.pd_ctrl``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..canonical import LEGS
+from ..store.atomic import write_text_atomic
+from .morphology import Morphology, load_morphology
+from .urdf import UrdfSource
+
+TIMESTEP = 0.001
+MESH_FORMATS = (".stl", ".obj", ".msh")
+MIN_EIGENVALUE = 1e-6  # kg m^2, for inertias that are not positive definite
+CACHE_ENV = "XFER_CACHE"
+FOOT_LEVEL_MARGIN = 0.01  # m, at least: a geom reaching within max(this, foot radius) of the sole is part of the foot
+
+
+@dataclass
+class SimModel:
+    """A compiled MuJoCo model of a robot, with joint, actuator and geom indices in canonical joint order."""
+
+    model: object  # mujoco.MjModel
+    morphology: Morphology
+    qpos_index: np.ndarray  # qpos address of each joint, canonical order
+    dof_index: np.ndarray  # qvel address of each joint, canonical order
+    actuator_index: np.ndarray  # actuator id of each joint, canonical order
+    foot_geoms: dict[str, list[int]]  # leg -> geom ids that count as that foot
+    floor_geom: int
+    notes: list[str] = field(default_factory=list)  # what was patched to build the model
+
+    @property
+    def nonfoot_geoms(self) -> list[int]:
+        feet = {g for ids in self.foot_geoms.values() for g in ids}
+        return [g for g in range(self.model.ngeom) if g != self.floor_geom and g not in feet]
+
+    @property
+    def kp(self) -> float:
+        return self.morphology.spec.config.pd.kp
+
+    @property
+    def kd(self) -> float:
+        return self.morphology.spec.config.pd.kd
+
+    def pd_ctrl(self, q_target: np.ndarray, qdot_target: np.ndarray | None = None) -> np.ndarray:
+        """Actuator controls (MuJoCo order) that make the PD track ``q_target``, ``qdot_target`` (canonical order)."""
+        q_target = np.asarray(q_target, dtype=np.float64)
+        target = q_target if qdot_target is None else q_target + (self.kd / self.kp) * np.asarray(qdot_target)
+        ctrl = np.zeros(self.model.nu)
+        ctrl[self.actuator_index] = target
+        return ctrl
+
+    def standing_state(self, data, height_margin: float = 0.0) -> None:
+        """Put ``data`` at the standing pose (base upright at the standing height, joints at their standing angles)
+        with the PD aimed at the setpoint that holds that pose against gravity (see ``statics``)."""
+        import mujoco
+
+        from .statics import standing_setpoint
+
+        mujoco.mj_resetData(self.model, data)
+        data.qpos[:3] = (0.0, 0.0, self.morphology.standing_base_height + height_margin)
+        data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+        data.qpos[self.qpos_index] = [joint.standing for joint in self.morphology.joints]
+        data.ctrl[:] = self.pd_ctrl(standing_setpoint(self.morphology))
+        mujoco.mj_forward(self.model, data)
+
+    def ground_contacts(self, data) -> tuple[np.ndarray, int]:
+        """Which feet touch the floor (bool per leg, canonical order) and how many non-foot contacts it has."""
+        feet = np.zeros(len(LEGS), dtype=bool)
+        nonfoot = 0
+        leg_of = {g: i for i, leg in enumerate(LEGS) for g in self.foot_geoms[leg]}
+        for geom1, geom2 in data.contact.geom[: data.ncon]:
+            if self.floor_geom not in (geom1, geom2):
+                continue
+            other = geom2 if geom1 == self.floor_geom else geom1
+            if other in leg_of:
+                feet[leg_of[other]] = True
+            else:
+                nonfoot += 1
+        return feet, nonfoot
+
+
+def cache_dir() -> Path:
+    """``$XFER_CACHE``, else ``$XDG_CACHE_HOME/robomimic-xfer``, else ``~/.cache/robomimic-xfer``."""
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "robomimic-xfer"
+
+
+def patched_urdf(source: UrdfSource) -> tuple[str, list[str]]:
+    """The URDF as MuJoCo can read it, and a note for everything changed beyond dropping visuals."""
+    root = source.read()
+    notes: list[str] = []
+    for tag in ("transmission", "gazebo"):
+        for element in root.findall(tag):
+            root.remove(element)
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for collision in link.findall("collision"):
+            mesh = collision.find("geometry/mesh")
+            if mesh is None:
+                continue
+            path = source.resolve(mesh.get("filename", ""))
+            if path is None or path.suffix.lower() not in MESH_FORMATS:
+                link.remove(collision)
+                why = "not found" if path is None else f"{path.suffix} is not a format MuJoCo reads"
+                notes.append(f"dropped collision mesh {mesh.get('filename')} of link {link.get('name')} ({why})")
+            else:
+                mesh.set("filename", str(path))
+        inertia = link.find("inertial/inertia")
+        if inertia is not None and _make_positive_definite(inertia):
+            notes.append(f"inertia of link {link.get('name')} was not positive definite: eigenvalues raised to {MIN_EIGENVALUE}")
+    extension = ET.SubElement(root, "mujoco")
+    ET.SubElement(
+        extension,
+        "compiler",
+        discardvisual="true",
+        fusestatic="false",
+        balanceinertia="true",
+        inertiafromgeom="false",
+        strippath="false",
+    )
+    return ET.tostring(root, encoding="unicode"), notes
+
+
+def _make_positive_definite(inertia: ET.Element) -> bool:
+    keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+    ixx, iyy, izz, ixy, ixz, iyz = (float(inertia.get(key, 0.0)) for key in keys)
+    matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    values, vectors = np.linalg.eigh(matrix)
+    if values.min() > MIN_EIGENVALUE * 1e-3:
+        return False
+    fixed = vectors @ np.diag(np.maximum(values, MIN_EIGENVALUE)) @ vectors.T
+    for key, (row, col) in zip(keys, [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]):
+        inertia.set(key, repr(float(fixed[row, col])))
+    return True
+
+
+def build_spec(morphology: Morphology):
+    """The robot as a ``mujoco.MjSpec``: patched URDF, free base, floor, PD actuators, limits."""
+    import mujoco
+
+    xml, notes = patched_urdf(morphology.urdf)
+    spec_file = morphology.spec
+    try:
+        spec = mujoco.MjSpec.from_string(xml)
+    except ValueError as exc:
+        raise spec_file.error("urdf", f"MuJoCo cannot read {morphology.urdf.path}: {exc}") from exc
+    spec.modelname = morphology.robot
+    spec.option.timestep = TIMESTEP
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.worldbody.first_body().add_freejoint(name="base_free")
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05])
+    pd = spec_file.config.pd
+    for joint in morphology.joints:
+        mj_joint = spec.joint(joint.name)
+        mj_joint.range = [joint.lower, joint.upper]
+        mj_joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        spec.add_actuator(
+            name=joint.canonical,
+            target=joint.name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+            gainprm=[pd.kp] + [0.0] * 9,
+            biasprm=[0.0, -pd.kp, -pd.kd] + [0.0] * 7,
+            forcelimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            forcerange=[-joint.torque_limit, joint.torque_limit],
+        )
+    return spec, notes
+
+
+def _cache_key(morphology: Morphology) -> str:
+    digest = hashlib.sha256()
+    for path in (morphology.urdf.path, morphology.spec.path, Path(__file__)):
+        digest.update(path.read_bytes())
+    digest.update(__version__.encode())
+    return f"{morphology.robot}-{digest.hexdigest()[:16]}"
+
+
+def _compiled(morphology: Morphology):
+    """The MjModel, from the disk cache when this URDF, YAML and toolkit have built it before."""
+    import mujoco
+
+    folder = cache_dir() / "models"
+    key = _cache_key(morphology)
+    xml_path, notes_path = folder / f"{key}.xml", folder / f"{key}.notes.json"
+    if xml_path.exists() and notes_path.exists():
+        return mujoco.MjModel.from_xml_path(str(xml_path)), json.loads(notes_path.read_text())
+    spec, notes = build_spec(morphology)
+    model = spec.compile()
+    folder.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(json.dumps(notes), notes_path)
+    write_text_atomic(spec.to_xml(), xml_path)
+    return model, notes
+
+
+def build_sim_model(morphology: Morphology) -> SimModel:
+    """Compile (or load from cache) the MuJoCo model and index its joints, actuators and foot geoms by name."""
+    import mujoco
+
+    model, notes = _compiled(morphology)
+    joint_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j.name) for j in morphology.joints]
+    actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, j.canonical) for j in morphology.joints]
+    data = mujoco.MjData(model)
+    data.qpos[model.jnt_qposadr[joint_ids]] = [joint.standing for joint in morphology.joints]
+    mujoco.mj_kinematics(model, data)
+    foot_geoms = {leg: _foot_geoms(model, data, morphology, leg) for leg in LEGS}
+    return SimModel(
+        model=model,
+        morphology=morphology,
+        qpos_index=model.jnt_qposadr[joint_ids],
+        dof_index=model.jnt_dofadr[joint_ids],
+        actuator_index=np.array(actuators),
+        foot_geoms=foot_geoms,
+        floor_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
+        notes=list(notes),
+    )
+
+
+def _descends(model, body: int, ancestor: int) -> bool:
+    while body > 0:
+        if body == ancestor:
+            return True
+        body = model.body_parentid[body]
+    return False
+
+
+def _lowest_point(model, data, geom: int) -> float:
+    """World z of the lowest corner of the geom's bounding box."""
+    center, half = model.geom_aabb[geom, :3], model.geom_aabb[geom, 3:]
+    row = data.geom_xmat[geom].reshape(3, 3)[2]
+    return float(data.geom_xpos[geom, 2] + row @ center - np.abs(row) @ half)
+
+
+def _foot_geoms(model, data, morphology: Morphology, leg: str) -> list[int]:
+    """The foot body's geoms, plus geoms rigidly attached below the leg's last joint that reach down to the foot's
+    sole (within a foot radius, at least FOOT_LEVEL_MARGIN, at the standing pose): they touch the floor only where
+    the foot does."""
+    import mujoco
+
+    info = morphology.legs[leg]
+    foot = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, info.foot_frame)
+    if foot < 0:
+        raise morphology.spec.error(f"feet.{leg}", f"foot frame {info.foot_frame!r} is not a link, so MuJoCo has no body for it")
+    core = [g for g in range(model.ngeom) if _descends(model, model.geom_bodyid[g], foot)]
+    if not core:
+        raise morphology.spec.error(f"feet.{leg}", f"foot link {info.foot_frame!r} has no collision geometry in MuJoCo")
+    sole = min(_lowest_point(model, data, g) for g in core)
+    last_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, info.joints[-1])
+    lower_segment = model.jnt_bodyid[last_joint]
+    attached = [
+        g
+        for g in range(model.ngeom)
+        if g not in core
+        and _descends(model, model.geom_bodyid[g], lower_segment)
+        and _lowest_point(model, data, g) <= sole + max(FOOT_LEVEL_MARGIN, morphology.foot_radius)
+    ]
+    return sorted(core + attached)
+
+
+@lru_cache(maxsize=16)
+def _cached_sim_model(path: Path, mtime: float) -> SimModel:
+    return build_sim_model(load_morphology(path))
+
+
+def load_sim_model(name_or_path: str | Path) -> SimModel:
+    """The MuJoCo model of a shipped robot (by name) or a robot YAML (by path), cached in memory and on disk."""
+    morphology = load_morphology(name_or_path)
+    return _cached_sim_model(morphology.spec.path, morphology.spec.path.stat().st_mtime)

@@ -1,0 +1,56 @@
+"""Finding a robot's URDF (example-robot-data or a path) and resolving the ``package://`` meshes it names."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from .config import RobotSpec
+
+
+@dataclass(frozen=True)
+class UrdfSource:
+    """A URDF file and the folders in which its ``package://<name>/...`` paths resolve."""
+
+    path: Path
+    package_dirs: tuple[Path, ...]
+
+    def resolve(self, filename: str) -> Path | None:
+        """The file a URDF mesh ``filename`` points at, or None if it is not on disk."""
+        if filename.startswith("package://"):
+            rest = filename[len("package://") :]
+            return next((d / rest for d in self.package_dirs if (d / rest).is_file()), None)
+        path = Path(filename.removeprefix("file://"))
+        path = path if path.is_absolute() else self.path.parent / path
+        return path if path.is_file() else None
+
+    def read(self) -> ET.Element:
+        return ET.parse(self.path).getroot()
+
+
+def example_robot_data_urdf(name: str) -> UrdfSource | None:
+    """The URDF of example-robot-data's robot ``name``, found without loading its meshes; None if unknown."""
+    from example_robot_data import robots_loader
+
+    loader = robots_loader.ROBOTS.get(name)
+    if loader is None or not getattr(loader, "urdf_filename", None):
+        return None
+    relative = Path(loader.path) / loader.urdf_subpath / loader.urdf_filename
+    model_path = Path(robots_loader.getModelPath(str(relative))).resolve()
+    path = model_path / relative
+    return UrdfSource(path, (model_path, model_path.parent.parent, *path.parents))
+
+
+def locate_urdf(spec: RobotSpec) -> UrdfSource:
+    """The URDF named by the robot YAML's ``urdf`` key: a path ending in .urdf (relative to the YAML) or a robot name."""
+    urdf = spec.config.urdf
+    if urdf.endswith(".urdf"):
+        path = (spec.path.parent / urdf).resolve()
+        if not path.is_file():
+            raise spec.error("urdf", f"no URDF file at {path}")
+        return UrdfSource(path, tuple(path.parents))
+    source = example_robot_data_urdf(urdf)
+    if source is None:
+        raise spec.error("urdf", f"{urdf!r} is neither a path ending in .urdf nor an example-robot-data robot name")
+    return source
