@@ -23,6 +23,7 @@ setup: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/xfer ingest --store $(STORE)
 	$(BIN)/xfer motions --store $(STORE)
+	$(BIN)/xfer robots check solo8
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

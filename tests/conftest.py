@@ -48,3 +48,11 @@ def csv_windows(excerpts: Path, out: Path, count: int, rows: int = 60) -> Path:
         start = index * 7
         (out / f"window_{index:03d}.csv").write_text("\n".join(lines[start : start + rows]) + "\n")
     return out
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _model_cache(tmp_path_factory):
+    """Built MuJoCo models go to a per-session cache, never the user's."""
+    import os
+
+    os.environ["XFER_CACHE"] = str(tmp_path_factory.mktemp("xfer-cache"))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -12,16 +13,32 @@ from robomimic_xfer.dataset_card import DatasetCard, JointMapping, RldsKeys
 from robomimic_xfer.store.catalog import CATALOG_SCHEMA
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
-COMMANDS = typer.main.get_command(app).commands
 
 
-@pytest.mark.parametrize("verb", sorted(COMMANDS))
-def test_every_option_of_every_verb_is_in_the_cli_reference(verb):
+def _verbs(group, prefix: str = "xfer") -> dict:
+    """Every leaf command as ``{"xfer robots check": command}``."""
+    verbs = {}
+    for name, command in group.commands.items():
+        if hasattr(command, "commands"):
+            verbs |= _verbs(command, f"{prefix} {name}")
+        else:
+            verbs[f"{prefix} {name}"] = command
+    return verbs
+
+
+VERBS = _verbs(typer.main.get_command(app))
+
+
+@pytest.mark.parametrize("verb", sorted(VERBS))
+def test_every_verb_and_its_options_are_in_the_cli_reference(verb):
     text = (DOCS / "cli.md").read_text()
-    assert f"## `xfer {verb}`" in text
-    section = text.split(f"## `xfer {verb}`", 1)[1].split("\n## ", 1)[0]
-    options = [opt for param in COMMANDS[verb].params for opt in param.opts if opt.startswith("--")]
-    assert options and all(f"`{option}" in section for option in options), options
+    heading = re.search(rf"^## `{verb}( [A-Z_]+)*`$", text, re.MULTILINE)
+    assert heading, f"no heading for {verb}"
+    section = text[heading.end() :].split("\n## ", 1)[0] + heading.group(0)
+    options = [opt for param in VERBS[verb].params for opt in param.opts if opt.startswith("--")]
+    arguments = [param.name.upper() for param in VERBS[verb].params if not param.opts[0].startswith("-")]
+    assert all(f"`{option}" in section for option in options), options
+    assert all(argument in section for argument in arguments), arguments
 
 
 def test_every_catalog_column_is_in_the_store_doc():
@@ -34,3 +51,14 @@ def test_every_dataset_card_key_is_in_the_datasets_doc():
     text = (DOCS / "datasets.md").read_text()
     keys = [*DatasetCard.model_fields, *JointMapping.model_fields, *RldsKeys.model_fields]
     assert not [key for key in keys if f"`{key}`" not in text]
+
+
+def test_every_robot_yaml_key_is_in_the_robots_doc():
+    from robomimic_xfer.robots.config import JointLimits, Overrides, PDGains, RobotConfig, Standing, TorqueLimits
+
+    text = (DOCS / "robots.md").read_text()
+    keys = list(RobotConfig.model_fields)
+    for parent, model in (("standing", Standing), ("pd", PDGains), ("torque_limits", TorqueLimits),
+                          ("joint_limits", JointLimits), ("overrides", Overrides)):
+        keys += [f"{parent}.{key}" for key in model.model_fields]
+    assert not [key for key in keys if f"| `{key}` |" not in text]

@@ -34,7 +34,8 @@ TIMESTEP = 0.001
 MESH_FORMATS = (".stl", ".obj", ".msh")
 MIN_EIGENVALUE = 1e-6  # kg m^2, for inertias that are not positive definite
 CACHE_ENV = "XFER_CACHE"
-FOOT_LEVEL_MARGIN = 0.01  # m, at least: a geom reaching within max(this, foot radius) of the sole is part of the foot
+FOOT_LEVEL_MARGIN = 0.01  # m, at least: a lower-leg geom reaching within max(this, foot radius) of the sole is a sole geom
+FOOT_CONTACT_DISTANCE = 0.03  # m, at least: how near the foot frame a sole-geom contact must be to be a foot contact
 
 
 @dataclass
@@ -46,14 +47,16 @@ class SimModel:
     qpos_index: np.ndarray  # qpos address of each joint, canonical order
     dof_index: np.ndarray  # qvel address of each joint, canonical order
     actuator_index: np.ndarray  # actuator id of each joint, canonical order
-    foot_geoms: dict[str, list[int]]  # leg -> geom ids that count as that foot
+    foot_geoms: dict[str, list[int]]  # leg -> the foot link's geoms: their floor contacts are that foot's
+    sole_geoms: dict[str, list[int]]  # leg -> lower-leg geoms reaching the sole: foot contacts only near the foot
+    foot_bodies: dict[str, int]  # leg -> MuJoCo body of the foot frame
     floor_geom: int
     notes: list[str] = field(default_factory=list)  # what was patched to build the model
 
     @property
-    def nonfoot_geoms(self) -> list[int]:
-        feet = {g for ids in self.foot_geoms.values() for g in ids}
-        return [g for g in range(self.model.ngeom) if g != self.floor_geom and g not in feet]
+    def foot_contact_distance(self) -> float:
+        """A contact on a sole geom within this distance (m) of the foot frame is a foot contact."""
+        return max(FOOT_CONTACT_DISTANCE, 2 * self.morphology.foot_radius)
 
     @property
     def kp(self) -> float:
@@ -86,19 +89,34 @@ class SimModel:
         mujoco.mj_forward(self.model, data)
 
     def ground_contacts(self, data) -> tuple[np.ndarray, int]:
-        """Which feet touch the floor (bool per leg, canonical order) and how many non-foot contacts it has."""
+        """Which feet touch the floor (bool per leg, canonical order) and how many non-foot floor contacts there are.
+
+        A contact on a foot geom is a foot contact; on a sole geom (a lower-leg mesh that includes the foot, like
+        Solo's) it is one only within ``foot_contact_distance`` of the foot frame, so a knee on the floor still
+        counts as a knee.
+        """
         feet = np.zeros(len(LEGS), dtype=bool)
         nonfoot = 0
-        leg_of = {g: i for i, leg in enumerate(LEGS) for g in self.foot_geoms[leg]}
-        for geom1, geom2 in data.contact.geom[: data.ncon]:
+        for contact in range(data.ncon):
+            geom1, geom2 = data.contact.geom[contact]
             if self.floor_geom not in (geom1, geom2):
                 continue
             other = geom2 if geom1 == self.floor_geom else geom1
-            if other in leg_of:
-                feet[leg_of[other]] = True
-            else:
+            leg = self._foot_leg(other, data, data.contact.pos[contact])
+            if leg is None:
                 nonfoot += 1
+            else:
+                feet[leg] = True
         return feet, nonfoot
+
+    def _foot_leg(self, geom: int, data, point: np.ndarray) -> int | None:
+        for index, leg in enumerate(LEGS):
+            if geom in self.foot_geoms[leg]:
+                return index
+            if geom in self.sole_geoms[leg]:
+                near = np.linalg.norm(point - data.xpos[self.foot_bodies[leg]]) <= self.foot_contact_distance
+                return index if near else None
+        return None
 
 
 def cache_dir() -> Path:
@@ -227,14 +245,16 @@ def build_sim_model(morphology: Morphology) -> SimModel:
     data = mujoco.MjData(model)
     data.qpos[model.jnt_qposadr[joint_ids]] = [joint.standing for joint in morphology.joints]
     mujoco.mj_kinematics(model, data)
-    foot_geoms = {leg: _foot_geoms(model, data, morphology, leg) for leg in LEGS}
+    feet = {leg: _foot_geoms(model, data, morphology, leg) for leg in LEGS}
     return SimModel(
         model=model,
         morphology=morphology,
         qpos_index=model.jnt_qposadr[joint_ids],
         dof_index=model.jnt_dofadr[joint_ids],
         actuator_index=np.array(actuators),
-        foot_geoms=foot_geoms,
+        foot_geoms={leg: core for leg, (core, _, _) in feet.items()},
+        sole_geoms={leg: sole for leg, (_, sole, _) in feet.items()},
+        foot_bodies={leg: body for leg, (_, _, body) in feet.items()},
         floor_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
         notes=list(notes),
     )
@@ -255,10 +275,10 @@ def _lowest_point(model, data, geom: int) -> float:
     return float(data.geom_xpos[geom, 2] + row @ center - np.abs(row) @ half)
 
 
-def _foot_geoms(model, data, morphology: Morphology, leg: str) -> list[int]:
-    """The foot body's geoms, plus geoms rigidly attached below the leg's last joint that reach down to the foot's
-    sole (within a foot radius, at least FOOT_LEVEL_MARGIN, at the standing pose): they touch the floor only where
-    the foot does."""
+def _foot_geoms(model, data, morphology: Morphology, leg: str) -> tuple[list[int], list[int], int]:
+    """The foot link's geoms; the geoms below the leg's last joint that reach down to the foot's sole (within a foot
+    radius, at least FOOT_LEVEL_MARGIN, at the standing pose), like ANYmal's foot adapter or Solo's lower-leg mesh;
+    and the foot's body."""
     import mujoco
 
     info = morphology.legs[leg]
@@ -278,7 +298,7 @@ def _foot_geoms(model, data, morphology: Morphology, leg: str) -> list[int]:
         and _descends(model, model.geom_bodyid[g], lower_segment)
         and _lowest_point(model, data, g) <= sole + max(FOOT_LEVEL_MARGIN, morphology.foot_radius)
     ]
-    return sorted(core + attached)
+    return core, attached, foot
 
 
 @lru_cache(maxsize=16)

@@ -75,7 +75,10 @@ def check_table(sim: SimModel, report: StandReport) -> Table:
     mass = float(sim.model.body_subtreemass[1])
     table.add_row("mass (MuJoCo / Pinocchio)", f"{mass:.3f} / {sim.morphology.total_mass:.3f} kg")
     table.add_row("bodies, geoms, actuators", f"{sim.model.nbody}, {sim.model.ngeom}, {sim.model.nu}")
-    table.add_row("foot geoms per leg", ", ".join(f"{leg} {len(ids)}" for leg, ids in sim.foot_geoms.items()))
+    table.add_row(
+        "foot / sole geoms per leg",
+        ", ".join(f"{leg} {len(sim.foot_geoms[leg])} / {len(sim.sole_geoms[leg])}" for leg in sim.foot_geoms),
+    )
     for note in sim.notes:
         table.add_row("patched", note)
     table.add_row("base height", f"{report.final_height:.3f} m at the end (standing {report.nominal_height:.3f} m, lowest {report.min_height:.3f} m)")
