@@ -34,8 +34,7 @@ TIMESTEP = 0.001
 MESH_FORMATS = (".stl", ".obj", ".msh")
 MIN_EIGENVALUE = 1e-6  # kg m^2, for inertias that are not positive definite
 CACHE_ENV = "XFER_CACHE"
-FOOT_LEVEL_MARGIN = 0.01  # m, at least: a lower-leg geom reaching within max(this, foot radius) of the sole is a sole geom
-FOOT_CONTACT_DISTANCE = 0.03  # m, at least: how near the foot frame a sole-geom contact must be to be a foot contact
+FOOT_SHANK_FRACTION = 0.25  # a lower-leg contact this fraction of the shank from the foot frame is a foot contact
 
 
 @dataclass
@@ -48,15 +47,15 @@ class SimModel:
     dof_index: np.ndarray  # qvel address of each joint, canonical order
     actuator_index: np.ndarray  # actuator id of each joint, canonical order
     foot_geoms: dict[str, list[int]]  # leg -> the foot link's geoms: their floor contacts are that foot's
-    sole_geoms: dict[str, list[int]]  # leg -> lower-leg geoms reaching the sole: foot contacts only near the foot
+    sole_geoms: dict[str, list[int]]  # leg -> the lower leg's other geoms: foot contacts only near the foot
     foot_bodies: dict[str, int]  # leg -> MuJoCo body of the foot frame
     floor_geom: int
     notes: list[str] = field(default_factory=list)  # what was patched to build the model
 
-    @property
-    def foot_contact_distance(self) -> float:
-        """A contact on a sole geom within this distance (m) of the foot frame is a foot contact."""
-        return max(FOOT_CONTACT_DISTANCE, 2 * self.morphology.foot_radius)
+    def foot_contact_distance(self, leg: str) -> float:
+        """A contact on a sole geom within this distance (m) of the foot frame is a foot contact: the lowest
+        quarter of the shank, at least two foot radii. A knee is a shank length away."""
+        return max(FOOT_SHANK_FRACTION * self.morphology.legs[leg].shank, 2 * self.morphology.foot_radius)
 
     @property
     def kp(self) -> float:
@@ -91,9 +90,9 @@ class SimModel:
     def ground_contacts(self, data) -> tuple[np.ndarray, int]:
         """Which feet touch the floor (bool per leg, canonical order) and how many non-foot floor contacts there are.
 
-        A contact on a foot geom is a foot contact; on a sole geom (a lower-leg mesh that includes the foot, like
-        Solo's) it is one only within ``foot_contact_distance`` of the foot frame, so a knee on the floor still
-        counts as a knee.
+        A contact on a foot geom is a foot contact; on a sole geom (the lower leg's other geoms: Go1's calf box,
+        Solo's lower-leg mesh that includes the foot) it is one only within ``foot_contact_distance`` of the foot
+        frame, so a knee on the floor still counts as a knee.
         """
         feet = np.zeros(len(LEGS), dtype=bool)
         nonfoot = 0
@@ -114,7 +113,7 @@ class SimModel:
             if geom in self.foot_geoms[leg]:
                 return index
             if geom in self.sole_geoms[leg]:
-                near = np.linalg.norm(point - data.xpos[self.foot_bodies[leg]]) <= self.foot_contact_distance
+                near = np.linalg.norm(point - data.xpos[self.foot_bodies[leg]]) <= self.foot_contact_distance(leg)
                 return index if near else None
         return None
 
@@ -242,10 +241,7 @@ def build_sim_model(morphology: Morphology) -> SimModel:
     model, notes = _compiled(morphology)
     joint_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j.name) for j in morphology.joints]
     actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, j.canonical) for j in morphology.joints]
-    data = mujoco.MjData(model)
-    data.qpos[model.jnt_qposadr[joint_ids]] = [joint.standing for joint in morphology.joints]
-    mujoco.mj_kinematics(model, data)
-    feet = {leg: _foot_geoms(model, data, morphology, leg) for leg in LEGS}
+    feet = {leg: _foot_geoms(model, morphology, leg) for leg in LEGS}
     return SimModel(
         model=model,
         morphology=morphology,
@@ -268,17 +264,9 @@ def _descends(model, body: int, ancestor: int) -> bool:
     return False
 
 
-def _lowest_point(model, data, geom: int) -> float:
-    """World z of the lowest corner of the geom's bounding box."""
-    center, half = model.geom_aabb[geom, :3], model.geom_aabb[geom, 3:]
-    row = data.geom_xmat[geom].reshape(3, 3)[2]
-    return float(data.geom_xpos[geom, 2] + row @ center - np.abs(row) @ half)
-
-
-def _foot_geoms(model, data, morphology: Morphology, leg: str) -> tuple[list[int], list[int], int]:
-    """The foot link's geoms; the geoms below the leg's last joint that reach down to the foot's sole (within a foot
-    radius, at least FOOT_LEVEL_MARGIN, at the standing pose), like ANYmal's foot adapter or Solo's lower-leg mesh;
-    and the foot's body."""
+def _foot_geoms(model, morphology: Morphology, leg: str) -> tuple[list[int], list[int], int]:
+    """The foot link's geoms; the other geoms below the leg's last joint (the lower leg: its floor contacts are
+    foot contacts only near the foot); and the foot's body."""
     import mujoco
 
     info = morphology.legs[leg]
@@ -288,17 +276,10 @@ def _foot_geoms(model, data, morphology: Morphology, leg: str) -> tuple[list[int
     core = [g for g in range(model.ngeom) if _descends(model, model.geom_bodyid[g], foot)]
     if not core:
         raise morphology.spec.error(f"feet.{leg}", f"foot link {info.foot_frame!r} has no collision geometry in MuJoCo")
-    sole = min(_lowest_point(model, data, g) for g in core)
     last_joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, info.joints[-1])
-    lower_segment = model.jnt_bodyid[last_joint]
-    attached = [
-        g
-        for g in range(model.ngeom)
-        if g not in core
-        and _descends(model, model.geom_bodyid[g], lower_segment)
-        and _lowest_point(model, data, g) <= sole + max(FOOT_LEVEL_MARGIN, morphology.foot_radius)
-    ]
-    return core, attached, foot
+    lower_leg = model.jnt_bodyid[last_joint]
+    sole = [g for g in range(model.ngeom) if g not in core and _descends(model, model.geom_bodyid[g], lower_leg)]
+    return core, sole, foot
 
 
 @lru_cache(maxsize=16)

@@ -1,0 +1,75 @@
+"""Open-loop playback of a joint trajectory on a robot in MuJoCo: the paper's replay, and the open-loop baseline.
+
+The robot first holds its standing pose (``hold_s``, PD aimed at the gravity-holding setpoint), then every control
+period (1 / fps, 20 ms for 50 Hz data) the PD targets are set to the trajectory's joint angles and velocities and
+physics runs at 1 kHz. Base pose, base velocity, foot contacts and non-foot floor contacts are recorded once per
+frame, at the end of its control period.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..robots.mjcf import SimModel
+
+FALL_HEIGHT_FRACTION = 0.5  # base below this fraction of the standing height: fallen
+FALL_UPRIGHT = 0.5  # body z axis's world z component below this (tilted past 60 degrees): fallen
+
+
+@dataclass(frozen=True)
+class Playback:
+    """Per-frame results of an open-loop playback (arrays of length frames)."""
+
+    base_pos: np.ndarray  # (n, 3) world, m; x, y relative to the position after the hold
+    base_quat: np.ndarray  # (n, 4) w, x, y, z
+    base_lin_vel: np.ndarray  # (n, 3) base frame, m/s
+    joint_pos: np.ndarray  # (n, dof) canonical order, rad
+    contacts: np.ndarray  # (n, 4) bool, canonical leg order
+    nonfoot: np.ndarray  # (n,) bool: a non-foot part touched the floor during the frame
+    standing_height: float
+
+    @property
+    def fell(self) -> bool:
+        upright = 1 - 2 * (self.base_quat[:, 1] ** 2 + self.base_quat[:, 2] ** 2)
+        low = self.base_pos[:, 2] < FALL_HEIGHT_FRACTION * self.standing_height
+        return bool((low | (upright < FALL_UPRIGHT)).any())
+
+
+def play_open_loop(sim: SimModel, joint_pos: np.ndarray, joint_vel: np.ndarray, fps: float, hold_s: float = 2.0) -> Playback:
+    """Track ``joint_pos``/``joint_vel`` ((frames, dof), canonical order) with the robot's PD, open loop."""
+    import mujoco
+
+    model = sim.model
+    data = mujoco.MjData(model)
+    sim.standing_state(data, height_margin=0.002)
+    substeps = max(1, int(round(1.0 / (fps * model.opt.timestep))))
+    for _ in range(int(round(hold_s / model.opt.timestep))):
+        mujoco.mj_step(model, data)
+    origin = data.qpos[:2].copy()
+    frames = len(joint_pos)
+    out = {
+        "base_pos": np.empty((frames, 3)),
+        "base_quat": np.empty((frames, 4)),
+        "base_lin_vel": np.empty((frames, 3)),
+        "joint_pos": np.empty((frames, sim.morphology.dof)),
+        "contacts": np.zeros((frames, 4), dtype=bool),
+        "nonfoot": np.zeros(frames, dtype=bool),
+    }
+    rotation = np.empty(9)
+    for frame in range(frames):
+        data.ctrl[:] = sim.pd_ctrl(joint_pos[frame], joint_vel[frame])
+        foot_steps = np.zeros(4)
+        for _ in range(substeps):
+            mujoco.mj_step(model, data)
+            feet, others = sim.ground_contacts(data)
+            foot_steps += feet
+            out["nonfoot"][frame] |= others > 0
+        out["contacts"][frame] = foot_steps * 2 >= substeps  # in contact for at least half the period
+        out["base_pos"][frame] = data.qpos[:3] - (*origin, 0.0)
+        out["base_quat"][frame] = data.qpos[3:7]
+        mujoco.mju_quat2Mat(rotation, data.qpos[3:7])
+        out["base_lin_vel"][frame] = rotation.reshape(3, 3).T @ data.qvel[:3]
+        out["joint_pos"][frame] = data.qpos[sim.qpos_index]
+    return Playback(standing_height=sim.morphology.standing_base_height, **out)
