@@ -115,6 +115,40 @@ def motions(
     out.print(table)
 
 
+MotionOption = Annotated[
+    Optional[list[str]],
+    typer.Option("--motion", help="A motion id (repeatable). Default: every motion not yet done.", show_default=False),
+]
+
+
+@app.command()
+def process(motion: MotionOption = None, store: StoreOption = Path(DEFAULT_STORE)) -> None:
+    """Replay raw motions open loop on their own robot in MuJoCo to recover base pose and foot contacts."""
+    from .retarget.pipeline import process_many
+    from .retarget.report import process_table
+
+    results = process_many(MotionStore(store), motion)
+    out.print(process_table(results) if results else "nothing to process: every raw motion with a robot YAML is processed")
+
+
+@app.command()
+def retarget(
+    robot: Annotated[str, typer.Option("--robot", help="Target robot: a shipped robot's name or a robot YAML path.", show_default=False)],
+    motion: MotionOption = None,
+    method: Annotated[str, typer.Option(help="mask (the paper: copy the joints the target has) or ik (keep the feet's paths).")] = "mask",
+    own_knees: Annotated[
+        bool, typer.Option("--own-knees", help="mask only: mirror the legs whose knees bend the other way on the target.")
+    ] = False,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """Retarget raw or processed motions to another robot (raw ones are processed first) and report their quality."""
+    from .retarget.pipeline import retarget_many
+    from .retarget.report import retarget_table
+
+    results = retarget_many(MotionStore(store), robot, method, motion, own_knees)
+    out.print(retarget_table(results) if results else f"nothing to retarget: every motion is already retargeted for {robot} ({method})")
+
+
 robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)
 app.add_typer(robots_app, name="robots")
 RobotArgument = Annotated[str, typer.Argument(help="A shipped robot's name (see `xfer robots list`) or a robot YAML path.")]

@@ -44,6 +44,7 @@ class Motion:
     provenance: Provenance
     content_hash: str
     frames: pd.DataFrame
+    quality: dict = field(default_factory=dict)
     toolkit_version: str = __version__
     schema_version: int = SCHEMA_VERSION
     created_at: str = ""
@@ -74,6 +75,7 @@ class Motion:
             "source_episode": self.provenance.source_episode,
             "parent_id": self.provenance.parent_id,
             "params": json.dumps(self.provenance.params, sort_keys=True),
+            "quality": json.dumps(self.quality, sort_keys=True),
             "toolkit_version": self.toolkit_version,
             "schema_version": self.schema_version,
             "content_hash": self.content_hash,
@@ -120,6 +122,7 @@ def build_motion(
     provenance: Provenance,
     id_prefix: str,
     where: str,
+    quality: dict | None = None,
 ) -> Motion:
     """Validate per-frame columns and make a Motion with its content hash and id.
 
@@ -162,5 +165,6 @@ def build_motion(
         provenance=provenance,
         content_hash=digest,
         frames=frames,
+        quality=quality or {},
         created_at=datetime.now(timezone.utc).isoformat(timespec="seconds"),
     )

@@ -76,3 +76,21 @@ def test_commands_that_do_not_read_rlds_do_not_import_tensorflow(tmp_path):
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]"
+
+
+def test_process_and_retarget_verbs_on_the_sample(tmp_path):
+    store = str(tmp_path / "store")
+    runner.invoke(app, ["ingest", "--store", store])
+    result = runner.invoke(app, ["retarget", "--robot", "solo8", "--store", store, "--motion", _first_raw(store)])
+    assert result.exit_code == 0, result.output
+    assert "saytap-solo8-mask-" in result.output and "OL non-foot" in result.output
+    processed = runner.invoke(app, ["process", "--store", store])
+    assert processed.exit_code == 0 and "saytap-processed-" in processed.output
+    missing = _xfer("retarget", "--robot", "solo8", "--store", store, "--motion", "nope")
+    assert missing.returncode == 1 and "no motion 'nope'" in missing.stderr
+
+
+def _first_raw(store: str) -> str:
+    from robomimic_xfer.store import MotionStore
+
+    return MotionStore(store).catalog(stage="raw")["motion_id"].iloc[0]

@@ -1,6 +1,7 @@
 """Open-loop playback of a joint trajectory on a robot in MuJoCo: the paper's replay, and the open-loop baseline.
 
-The robot first holds its standing pose (``hold_s``, PD aimed at the gravity-holding setpoint), then every control
+The robot first stands in the trajectory's first pose (``hold_s``, PD aimed at the setpoint that holds that pose
+against gravity), then every control
 period (1 / fps, 20 ms for 50 Hz data) the PD targets are set to the trajectory's joint angles and velocities and
 physics runs at 1 kHz. Base pose, base velocity, foot contacts and non-foot floor contacts are recorded once per
 frame, at the end of its control period.
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..canonical import LEGS
 from ..robots.mjcf import SimModel
 
 FALL_HEIGHT_FRACTION = 0.5  # base below this fraction of the standing height: fallen
@@ -26,6 +28,7 @@ class Playback:
     base_quat: np.ndarray  # (n, 4) w, x, y, z
     base_lin_vel: np.ndarray  # (n, 3) base frame, m/s
     joint_pos: np.ndarray  # (n, dof) canonical order, rad
+    feet_pos: np.ndarray  # (n, 4, 3) world positions of the foot frames, m, canonical leg order
     contacts: np.ndarray  # (n, 4) bool, canonical leg order
     nonfoot: np.ndarray  # (n,) bool: a non-foot part touched the floor during the frame
     standing_height: float
@@ -43,7 +46,7 @@ def play_open_loop(sim: SimModel, joint_pos: np.ndarray, joint_vel: np.ndarray, 
 
     model = sim.model
     data = mujoco.MjData(model)
-    sim.standing_state(data, height_margin=0.002)
+    sim.standing_state(data, height_margin=0.002, pose=joint_pos[0])
     substeps = max(1, int(round(1.0 / (fps * model.opt.timestep))))
     for _ in range(int(round(hold_s / model.opt.timestep))):
         mujoco.mj_step(model, data)
@@ -54,10 +57,12 @@ def play_open_loop(sim: SimModel, joint_pos: np.ndarray, joint_vel: np.ndarray, 
         "base_quat": np.empty((frames, 4)),
         "base_lin_vel": np.empty((frames, 3)),
         "joint_pos": np.empty((frames, sim.morphology.dof)),
+        "feet_pos": np.empty((frames, 4, 3)),
         "contacts": np.zeros((frames, 4), dtype=bool),
         "nonfoot": np.zeros(frames, dtype=bool),
     }
     rotation = np.empty(9)
+    foot_bodies = [sim.foot_bodies[leg] for leg in LEGS]
     for frame in range(frames):
         data.ctrl[:] = sim.pd_ctrl(joint_pos[frame], joint_vel[frame])
         foot_steps = np.zeros(4)
@@ -72,4 +77,5 @@ def play_open_loop(sim: SimModel, joint_pos: np.ndarray, joint_vel: np.ndarray, 
         mujoco.mju_quat2Mat(rotation, data.qpos[3:7])
         out["base_lin_vel"][frame] = rotation.reshape(3, 3).T @ data.qvel[:3]
         out["joint_pos"][frame] = data.qpos[sim.qpos_index]
+        out["feet_pos"][frame] = data.xpos[foot_bodies] - (*origin, 0.0)
     return Playback(standing_height=sim.morphology.standing_base_height, **out)

@@ -73,18 +73,26 @@ class SimModel:
         ctrl[self.actuator_index] = target
         return ctrl
 
-    def standing_state(self, data, height_margin: float = 0.0) -> None:
-        """Put ``data`` at the standing pose (base upright at the standing height, joints at their standing angles)
-        with the PD aimed at the setpoint that holds that pose against gravity (see ``statics``)."""
+    def standing_state(self, data, height_margin: float = 0.0, pose: np.ndarray | None = None) -> None:
+        """Put ``data`` at rest on the floor in ``pose`` (joint angles, canonical order; default the standing pose):
+        base upright, lowest foot ``height_margin`` above the floor, PD aimed at the setpoint that holds that pose
+        against gravity (see ``statics``)."""
         import mujoco
 
-        from .statics import standing_setpoint
+        from .statics import holding_setpoint
 
+        joints = np.array([joint.standing for joint in self.morphology.joints] if pose is None else pose, dtype=np.float64)
         mujoco.mj_resetData(self.model, data)
-        data.qpos[:3] = (0.0, 0.0, self.morphology.standing_base_height + height_margin)
+        data.qpos[:3] = (0.0, 0.0, 1.0)
         data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
-        data.qpos[self.qpos_index] = [joint.standing for joint in self.morphology.joints]
-        data.ctrl[:] = self.pd_ctrl(standing_setpoint(self.morphology))
+        data.qpos[self.qpos_index] = joints
+        mujoco.mj_kinematics(self.model, data)
+        lowest = min(data.xpos[body][2] for body in self.foot_bodies.values()) - self.morphology.foot_radius
+        if pose is None:
+            data.qpos[2] = self.morphology.standing_base_height + height_margin
+        else:
+            data.qpos[2] = 1.0 - lowest + height_margin
+        data.ctrl[:] = self.pd_ctrl(holding_setpoint(self.morphology, joints))
         mujoco.mj_forward(self.model, data)
 
     def ground_contacts(self, data) -> tuple[np.ndarray, int]:

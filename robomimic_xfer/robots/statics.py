@@ -1,4 +1,4 @@
-"""Static torques at the standing pose (Pinocchio), and the PD setpoint that holds that pose against gravity.
+"""Static torques of a pose on four feet (Pinocchio), and the PD setpoint that holds that pose against gravity.
 
 Pure PD sags under load by torque / kp (ANYmal C's knees by 0.16 rad at kp 200). Holding the standing pose means
 aiming past it: setpoint = pose + tau_static / kp, where tau_static are the joint torques that balance gravity with
@@ -12,16 +12,16 @@ import numpy as np
 from .morphology import Morphology, build_pinocchio_model
 
 
-def standing_torques(morphology: Morphology) -> np.ndarray:
-    """Joint torques (canonical order) that hold the standing pose with the weight on the four feet."""
+def static_torques(morphology: Morphology, pose: np.ndarray) -> np.ndarray:
+    """Joint torques (canonical order) that hold ``pose`` (canonical order) with the weight on the four feet."""
     import pinocchio as pin
 
     model = build_pinocchio_model(morphology.urdf, morphology.spec)
     data = model.createData()
     q = pin.neutral(model)
     joint_ids = {model.names[j]: j for j in range(2, model.njoints)}
-    for joint in morphology.joints:
-        q[model.idx_qs[joint_ids[joint.name]]] = joint.standing
+    for joint, angle in zip(morphology.joints, pose):
+        q[model.idx_qs[joint_ids[joint.name]]] = angle
     gravity = pin.computeGeneralizedGravity(model, data, q)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
@@ -35,9 +35,8 @@ def standing_torques(morphology: Morphology) -> np.ndarray:
     return np.array([torques[model.idx_vs[joint_ids[joint.name]]] for joint in morphology.joints])
 
 
-def standing_setpoint(morphology: Morphology) -> np.ndarray:
-    """PD position targets (canonical order) under which the robot settles at its standing pose."""
+def holding_setpoint(morphology: Morphology, pose: np.ndarray) -> np.ndarray:
+    """PD position targets (canonical order) under which the robot settles at ``pose`` on its four feet."""
     kp = morphology.spec.config.pd.kp
     limits = np.array([joint.torque_limit for joint in morphology.joints])
-    torques = np.clip(standing_torques(morphology), -limits, limits)
-    return np.array([joint.standing for joint in morphology.joints]) + torques / kp
+    return np.asarray(pose) + np.clip(static_torques(morphology, pose), -limits, limits) / kp

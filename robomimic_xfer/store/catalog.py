@@ -27,6 +27,7 @@ CATALOG_SCHEMA = pa.schema(
         ("source_episode", pa.string()),
         ("parent_id", pa.string()),
         ("params", pa.string()),
+        ("quality", pa.string()),
         ("toolkit_version", pa.string()),
         ("schema_version", pa.int32()),
         ("content_hash", pa.string()),

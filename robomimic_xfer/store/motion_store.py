@@ -147,6 +147,7 @@ class MotionStore:
             ),
             content_hash=row["content_hash"],
             frames=frames,
+            quality=json.loads(row["quality"]),
             toolkit_version=row["toolkit_version"],
             schema_version=int(row["schema_version"]),
             created_at=row["created_at"],

@@ -1,0 +1,145 @@
+"""Store-level processing and retargeting: pick the motions, process raw ones on the way, store the results."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+
+from ..canonical import LEGS, field_columns
+from ..errors import XferError
+from ..motion import Motion, Provenance, build_motion
+from ..robots import load_morphology, load_robot_spec, load_sim_model
+from ..store import MotionStore
+from .ik import ik_retarget
+from .kinematics import LegKinematics
+from .mask import mask_retarget
+from .playback import play_open_loop
+from .process import id_prefix, process_motion
+from .quality import playback_summary, reference_summary
+
+METHODS = ("mask", "ik")
+
+
+def _children(store: MotionStore, parent_id: str, stage: str) -> pd.DataFrame:
+    rows = store.catalog(stage=stage)
+    return rows[rows["parent_id"] == parent_id]
+
+
+def _require_robot(motion: Motion | pd.Series) -> None:
+    try:
+        load_robot_spec(motion.robot if isinstance(motion, Motion) else motion["robot"])
+    except XferError as exc:
+        raise XferError(f"motion {motion.motion_id if isinstance(motion, Motion) else motion['motion_id']}: its robot has no robot YAML to replay it on ({exc})") from None
+
+
+def processed_motion(store: MotionStore, motion_id: str) -> Motion:
+    """The processed motion of a raw or processed ``motion_id``, processing (and storing) it the first time."""
+    row = store.row(motion_id)
+    if row["stage"] == "processed":
+        return store.load(motion_id)
+    if row["stage"] != "raw":
+        raise XferError(f"motion {motion_id} is {row['stage']}; expected a raw or processed motion")
+    done = _children(store, motion_id, "processed")
+    if len(done):
+        return store.load(done["motion_id"].iloc[0])
+    _require_robot(row)
+    processed = process_motion(store.load(motion_id), load_sim_model(row["robot"]))
+    store.add(processed)
+    return processed
+
+
+def retarget_motion(source: Motion, robot: str, method: str, own_knees: bool = False) -> Motion:
+    """``source`` (processed) retargeted to ``robot`` with its quality summary."""
+    if method not in METHODS:
+        raise XferError(f"--method {method!r}: expected one of {', '.join(METHODS)}")
+    source_robot, target = load_morphology(source.robot), load_morphology(robot)
+    if method == "mask":
+        data, report = mask_retarget(source, source_robot, target, own_knees)
+    else:
+        data, report = ik_retarget(source, source_robot, target)
+    params = {"method": method, "own_knees": own_knees} if method == "mask" else {"method": method}
+    motion = build_motion(
+        data=data,
+        robot=target.robot,
+        stage="retargeted",
+        fps=source.fps,
+        joint_names=target.joint_names,
+        canonical_joints=target.canonical_joints,
+        source=source.source,
+        licence=source.licence,
+        label=source.label,
+        provenance=Provenance(source.provenance.source_file, source.provenance.source_episode, source.motion_id, params),
+        id_prefix=f"{id_prefix(source)}-{target.robot.replace('_', '')}-{method}",
+        where=f"{method} retargeting of {source.motion_id} to {target.robot}",
+    )
+    motion.quality = report | reference_summary(target, LegKinematics(target), motion.frames, motion.fps) | open_loop_summary(motion, robot)
+    return motion
+
+
+def open_loop_summary(motion: Motion, robot: str) -> dict:
+    """Play the reference open loop on its robot: falls, non-foot contacts, contact match, forward speed."""
+    sim = load_sim_model(robot)
+    joints = sim.morphology.canonical_joints
+    playback = play_open_loop(
+        sim,
+        motion.frames[field_columns("joint_pos", joints)].to_numpy(),
+        motion.frames[field_columns("joint_vel", joints)].to_numpy(),
+        motion.fps,
+    )
+    contacts = motion.frames[[f"contact_{leg}" for leg in LEGS]].to_numpy()
+    summary = playback_summary(playback, motion.fps, contacts)
+    summary["open_loop_forward_mps"] = float(playback.base_lin_vel[:, 0].mean())
+    return {f"open_loop_{key}" if not key.startswith("open_loop") else key: value for key, value in summary.items()}
+
+
+def pick_sources(store: MotionStore, robot: str, method: str, motion_ids: list[str] | None) -> list[str]:
+    """The motions to retarget: those asked for, else every raw or processed motion not yet retargeted for
+    ``robot`` with ``method`` (raw ones whose robot has no YAML are left out)."""
+    if motion_ids:
+        for motion_id in motion_ids:
+            stage = store.row(motion_id)["stage"]
+            if stage == "retargeted":
+                raise XferError(f"motion {motion_id} is retargeted; expected a raw or processed motion to retarget")
+        return list(motion_ids)
+    target = load_morphology(robot).robot
+    rows = store.catalog()
+    retargeted = rows[(rows["stage"] == "retargeted") & (rows["robot"] == target)]
+    done_parents = {p for p, params in zip(retargeted["parent_id"], retargeted["params"]) if json.loads(params)["method"] == method}
+    processed = rows[rows["stage"] == "processed"]
+    picked = [m for m in processed["motion_id"] if m not in done_parents]
+    for row in rows[rows["stage"] == "raw"].itertuples():
+        if row.motion_id in set(processed["parent_id"]):
+            continue
+        try:
+            load_robot_spec(row.robot)
+        except XferError:
+            continue
+        picked.append(row.motion_id)
+    return picked
+
+
+def process_many(store: MotionStore, motion_ids: list[str] | None) -> list[Motion]:
+    """Process the raw motions asked for, else every raw motion with a robot YAML and no processed motion yet."""
+    if not motion_ids:
+        rows = store.catalog(stage="raw")
+        done = set(store.catalog(stage="processed")["parent_id"])
+        motion_ids = []
+        for row in rows.itertuples():
+            try:
+                load_robot_spec(row.robot)
+            except XferError:
+                continue
+            if row.motion_id not in done:
+                motion_ids.append(row.motion_id)
+    return [processed_motion(store, motion_id) for motion_id in motion_ids]
+
+
+def retarget_many(store: MotionStore, robot: str, method: str, motion_ids: list[str] | None, own_knees: bool = False) -> list[Motion]:
+    """Retarget (processing raw motions first) and store; returns the retargeted motions, new or already stored."""
+    results = []
+    for motion_id in pick_sources(store, robot, method, motion_ids):
+        motion = retarget_motion(processed_motion(store, motion_id), robot, method, own_knees)
+        store.add(motion)
+        results.append(store.load(motion.motion_id))
+    return results

@@ -1,0 +1,76 @@
+"""Quality checks of processed and retargeted motions: the numbers a motion's quality record holds."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .playback import Playback
+
+SLIDE_FLAG_SPEED = 0.1  # m/s: a replay whose feet slide faster than this while in contact is flagged
+
+
+def foot_slide_speed(feet_world: np.ndarray, contacts: np.ndarray, fps: float) -> float:
+    """Median horizontal speed (m/s) of the feet while they stay in contact (0 if never): the median leaves out
+    the touchdown and lift-off frames."""
+    speed = np.linalg.norm(np.diff(feet_world[..., :2], axis=0), axis=-1) * fps  # (frames-1, 4)
+    held = contacts[1:] & contacts[:-1]
+    return float(np.median(speed[held])) if held.any() else 0.0
+
+
+def velocity_agreement(recorded: np.ndarray, simulated: np.ndarray, fps: float) -> dict:
+    """Mean forward velocities and their correlation (the simulated one smoothed over 0.1 s, as the recorded one is
+    an estimate); the first second, mostly the robot settling, is left out."""
+    start = min(int(fps), len(recorded) // 2)
+    window = max(1, int(round(0.1 * fps)))
+    smoothed = np.convolve(simulated, np.ones(window) / window, mode="same")
+    a, b = recorded[start:], smoothed[start:]
+    correlation = float(np.corrcoef(a, b)[0, 1]) if a.std() > 1e-9 and b.std() > 1e-9 else 0.0
+    return {"recorded_forward_mps": float(a.mean()), "simulated_forward_mps": float(simulated[start:].mean()), "forward_correlation": correlation}
+
+
+def playback_summary(playback: Playback, fps: float, reference_contacts: np.ndarray | None = None) -> dict:
+    """Falls, non-foot floor contact, foot sliding and (against a reference) contact match of a playback."""
+    summary = {
+        "fell": playback.fell,
+        "nonfoot_contact_fraction": float(playback.nonfoot.mean()),
+        "foot_slide_mps": foot_slide_speed(playback.feet_pos, playback.contacts, fps),
+        "mean_base_height_m": float(playback.base_pos[:, 2].mean()),
+    }
+    if reference_contacts is not None:
+        summary["contact_match"] = float((playback.contacts == reference_contacts).all(axis=1).mean())
+    return summary
+
+
+def flags(summary: dict) -> list[str]:
+    """What makes a replay untrustworthy: ``fell``, ``slides``."""
+    found = []
+    if summary.get("fell"):
+        found.append("fell")
+    if summary.get("foot_slide_mps", 0.0) > SLIDE_FLAG_SPEED:
+        found.append("slides")
+    return found
+
+
+def reference_summary(morphology, kinematics, frames, fps: float) -> dict:
+    """Checks of a reference motion on its own robot, without physics: joint-limit violations, feet below the
+    floor, feet sliding while in contact."""
+    from ..canonical import LEGS, field_columns
+    from .kinematics import feet_in_world
+
+    joint_pos = frames[field_columns("joint_pos", morphology.canonical_joints)].to_numpy()
+    lower = np.array([j.lower for j in morphology.joints])
+    upper = np.array([j.upper for j in morphology.joints])
+    excess = np.maximum(lower - joint_pos, 0) + np.maximum(joint_pos - upper, 0)
+    feet = feet_in_world(
+        frames[field_columns("base_pos")].to_numpy(),
+        frames[field_columns("base_quat")].to_numpy(),
+        kinematics.feet_trajectory(joint_pos),
+    )
+    contacts = frames[[f"contact_{leg}" for leg in LEGS]].to_numpy()
+    depth = np.maximum(morphology.foot_radius - feet[..., 2], 0.0)
+    return {
+        "joint_limit_violations": int((excess > 0).sum()),
+        "joint_limit_excess_max_rad": float(excess.max()),
+        "foot_depth_max_m": float(depth.max()),
+        "foot_slide_mps": foot_slide_speed(feet, contacts, fps),
+    }
