@@ -22,14 +22,18 @@ setup: $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/xfer ingest --store $(STORE)
-	$(BIN)/xfer motions --store $(STORE)
 	$(BIN)/xfer robots check solo8
+	$(BIN)/xfer retarget --robot solo8 --method mask --store $(STORE)
+	$(BIN)/xfer retarget --robot solo8 --method ik --store $(STORE)
+	$(BIN)/xfer motions --store $(STORE)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/ingest.py
+	$(BIN)/python benchmarks/retarget.py
+	$(BIN)/python benchmarks/retarget.py --robot anymal_c
 
 sample: $(STAMP)
 	$(BIN)/python datasets/build_saytap_sample.py

@@ -99,8 +99,9 @@ def motions(
     if stage is not None and stage not in STAGES:
         raise XferError(f"--stage {stage!r}: expected one of {', '.join(STAGES)}")
     rows = MotionStore(store).catalog(robot=robot, stage=stage, source=source)
+    rows = rows.assign(_stage=rows["stage"].map(STAGES.index)).sort_values(["_stage", "robot", "motion_id"], kind="stable")
     if as_json:
-        for line in rows.drop(columns=["joint_names", "canonical_joints"]).to_json(orient="records", lines=True).splitlines():
+        for line in rows.drop(columns=["joint_names", "canonical_joints", "_stage"]).to_json(orient="records", lines=True).splitlines():
             out.print(line, highlight=False, soft_wrap=True)
         return
     table = Table(title=f"{len(rows)} motion(s) in {store}")

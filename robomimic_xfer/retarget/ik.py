@@ -2,9 +2,11 @@
 
 Source foot positions relative to the hips (the HFE joints) come from forward kinematics on the source robot, are
 scaled by the ratio of leg lengths (thigh + shank), and placed under the target's hips; base height, position and
-linear velocity are scaled alike. Inverse kinematics (Pinocchio) finds target angles inside the target's joint
-limits, starting from its standing pose, so its own knee direction is kept; joint velocities are finite differences
-of the angles. A target without HAA cannot move its feet sideways: that lateral offset is dropped and reported.
+linear velocity are scaled alike. Sideways, each robot keeps its own stance width and only the feet's lateral motion
+(from the source's standing stance) is carried over, scaled. Inverse kinematics (Pinocchio) finds target angles
+inside the target's joint limits, starting from its standing pose, so its own knee direction is kept; joint
+velocities are finite differences of the angles. A target without HAA cannot move its feet sideways: that lateral
+motion is dropped and reported.
 """
 
 from __future__ import annotations
@@ -25,16 +27,18 @@ def ik_retarget(source: Motion, source_robot: Morphology, target: Morphology) ->
     """Target columns and a report (scale, IK residual, lateral offset dropped)."""
     source_kin, target_kin = LegKinematics(source_robot), LegKinematics(target)
     source_q = source.frames[field_columns("joint_pos", source_robot.canonical_joints)].to_numpy()
-    offsets = source_kin.feet_trajectory(source_q) - source_kin.hips  # (frames, 4, 3), relative to the HFE origins
+    source_feet = source_kin.feet_trajectory(source_q)  # (frames, 4, 3), base frame
     scale = leg_length(target) / leg_length(source_robot)
-    targets = target_kin.hips + scale * offsets
-    has_haa = all(target.has(f"{leg}_HAA") for leg in target.legs)
+    targets = target_kin.hips + scale * (source_feet - source_kin.hips)
     standing = np.array([joint.standing for joint in target.joints])
-    dropped = np.zeros(len(targets))
-    if not has_haa:  # feet stay in the legs' planes: the standing lateral position
-        lateral = target_kin.feet(standing)[:, 1]
-        dropped = np.abs(targets[..., 1] - lateral).mean(axis=1)
-        targets[..., 1] = lateral
+    # Sideways, each robot keeps its own stance width and only the motion is carried over (scaled); a target
+    # without HAA cannot move its feet sideways at all, so that motion is dropped.
+    source_stance = source_kin.feet(np.array([joint.standing for joint in source_robot.joints]))[:, 1]
+    lateral_motion = scale * (source_feet[..., 1] - source_stance)
+    target_stance = target_kin.feet(standing)[:, 1]
+    has_haa = all(target.has(f"{leg}_HAA") for leg in target.legs)
+    targets[..., 1] = target_stance + (lateral_motion if has_haa else 0.0)
+    dropped = np.zeros(len(targets)) if has_haa else np.abs(lateral_motion).mean(axis=1)
     joint_pos = np.empty((len(targets), target.dof))
     residual = np.empty(len(targets))
     start = standing
