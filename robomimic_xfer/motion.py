@@ -168,3 +168,34 @@ def build_motion(
         quality=quality or {},
         created_at=datetime.now(timezone.utc).isoformat(timespec="seconds"),
     )
+
+
+def derive_motion(
+    parent: Motion,
+    *,
+    data: dict[str, np.ndarray],
+    stage: str,
+    robot: str,
+    joint_names: list[str],
+    canonical_joints: list[str],
+    params: dict,
+    tag: str,
+    quality: dict | None = None,
+) -> Motion:
+    """A motion computed from ``parent``: same source, licence, label, fps and source episode; its provenance names
+    the parent and ``params``; its id is ``<parent's prefix>-<tag>-<label slug>-<hash8>``."""
+    return build_motion(
+        data=data,
+        robot=robot,
+        stage=stage,
+        fps=parent.fps,
+        joint_names=joint_names,
+        canonical_joints=canonical_joints,
+        source=parent.source,
+        licence=parent.licence,
+        label=parent.label,
+        provenance=Provenance(parent.provenance.source_file, parent.provenance.source_episode, parent.motion_id, params),
+        id_prefix=f"{parent.motion_id.split('-', 1)[0]}-{tag}",
+        where=f"{tag} motion from {parent.motion_id}",
+        quality=quality,
+    )

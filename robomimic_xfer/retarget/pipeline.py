@@ -8,14 +8,14 @@ import pandas as pd
 
 from ..canonical import LEGS, field_columns
 from ..errors import XferError
-from ..motion import Motion, Provenance, build_motion
+from ..motion import Motion, derive_motion
 from ..robots import load_morphology, load_robot_spec, load_sim_model
 from ..store import MotionStore
 from .ik import ik_retarget
 from .kinematics import LegKinematics
 from .mask import mask_retarget
 from .playback import play_open_loop
-from .process import id_prefix, process_motion
+from .process import process_motion
 from .quality import playback_summary, reference_summary
 
 METHODS = ("mask", "ik")
@@ -59,19 +59,15 @@ def retarget_motion(source: Motion, robot: str, method: str, own_knees: bool = F
     else:
         data, report = ik_retarget(source, source_robot, target)
     params = {"method": method, "own_knees": own_knees} if method == "mask" else {"method": method}
-    motion = build_motion(
+    motion = derive_motion(
+        source,
         data=data,
-        robot=target.robot,
         stage="retargeted",
-        fps=source.fps,
+        robot=target.robot,
         joint_names=target.joint_names,
         canonical_joints=target.canonical_joints,
-        source=source.source,
-        licence=source.licence,
-        label=source.label,
-        provenance=Provenance(source.provenance.source_file, source.provenance.source_episode, source.motion_id, params),
-        id_prefix=f"{id_prefix(source)}-{target.robot.replace('_', '')}-{method}",
-        where=f"{method} retargeting of {source.motion_id} to {target.robot}",
+        params=params,
+        tag=f"{target.robot.replace('_', '')}-{method}",
     )
     motion.quality = report | reference_summary(target, LegKinematics(target), motion.frames, motion.fps) | open_loop_summary(motion, robot)
     return motion

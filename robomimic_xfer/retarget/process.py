@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..canonical import LEGS, field_columns
-from ..motion import Motion, Provenance, build_motion
+from ..motion import Motion, derive_motion
 from ..robots.mjcf import SimModel
 from .playback import play_open_loop
 from .quality import flags, playback_summary, velocity_agreement
@@ -19,10 +19,6 @@ HOLD_S = 2.0
 # Measured on the SayTap sample (docs/retarget.md): with the recorded joint velocities as PD velocity targets the
 # Go1 falls in the bound and overshoots the trot; with angles only the replay matches the recorded velocity.
 VELOCITY_TARGETS = False
-
-
-def id_prefix(motion: Motion) -> str:
-    return motion.motion_id.split("-", 1)[0]
 
 
 def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_targets: bool = VELOCITY_TARGETS) -> Motion:
@@ -43,18 +39,14 @@ def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_
     data |= dict(zip(field_columns("base_quat"), playback.base_quat.T))
     data |= dict(zip([f"contact_{leg}" for leg in LEGS], playback.contacts.T))
     params = {"hold_s": hold_s, "velocity_targets": velocity_targets, "kp": sim.kp, "kd": sim.kd, "timestep_s": sim.model.opt.timestep}
-    return build_motion(
+    return derive_motion(
+        raw,
         data=data,
-        robot=raw.robot,
         stage="processed",
-        fps=raw.fps,
+        robot=raw.robot,
         joint_names=raw.joint_names,
         canonical_joints=raw.canonical_joints,
-        source=raw.source,
-        licence=raw.licence,
-        label=raw.label,
-        provenance=Provenance(raw.provenance.source_file, raw.provenance.source_episode, raw.motion_id, params),
-        id_prefix=f"{id_prefix(raw)}-processed",
-        where=f"replay of {raw.motion_id}",
+        params=params,
+        tag="processed",
         quality=quality,
     )
