@@ -7,7 +7,7 @@ STORE ?= xfer-store
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup demo test bench sample clean
+.PHONY: setup demo test bench bench-train sample clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,7 @@ demo: $(STAMP)
 	$(BIN)/xfer retarget --robot solo8 --method mask --store $(STORE)
 	$(BIN)/xfer retarget --robot solo8 --method ik --store $(STORE)
 	$(BIN)/xfer motions --store $(STORE)
+	$(BIN)/xfer train --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --preset quick --store $(STORE) --run-dir runs/demo-solo8
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
@@ -34,6 +35,10 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/ingest.py
 	$(BIN)/python benchmarks/retarget.py
 	$(BIN)/python benchmarks/retarget.py --robot anymal_c
+	$(BIN)/python benchmarks/env_throughput.py
+
+bench-train: $(STAMP)
+	$(BIN)/python benchmarks/train_solo8.py --minutes 15
 
 sample: $(STAMP)
 	$(BIN)/python datasets/build_saytap_sample.py

@@ -150,6 +150,65 @@ def retarget(
     out.print(retarget_table(results) if results else f"nothing to retarget: every motion is already retargeted for {robot} ({method})")
 
 
+PRESETS = {"quick": 100}  # preset name -> PPO iterations
+
+
+@app.command()
+def train(
+    robot: Annotated[str, typer.Option("--robot", help="Target robot: a shipped robot's name or a robot YAML path.", show_default=False)],
+    motion: Annotated[
+        str, typer.Option("--motion", help="Motion id: retargeted for --robot, or raw/processed (retargeted first).", show_default=False)
+    ],
+    method: Annotated[str, typer.Option(help="Retargeting method when --motion is not retargeted yet: mask or ik.")] = "mask",
+    task: Annotated[Optional[Path], typer.Option(help="Task YAML (default: the shipped default task, docs/train.md).", show_default=False)] = None,
+    iterations: Annotated[Optional[int], typer.Option(min=1, help="PPO iterations (default: the task's; the paper used 4000).", show_default=False)] = None,
+    preset: Annotated[Optional[str], typer.Option(help="quick: 100 iterations, about a minute here.", show_default=False)] = None,
+    minutes: Annotated[Optional[float], typer.Option(min=0.01, help="Stop after this much wall time.", show_default=False)] = None,
+    envs: Annotated[Optional[int], typer.Option(min=1, help="Parallel copies of the robot (default: the task's).", show_default=False)] = None,
+    seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
+    pca: Annotated[bool, typer.Option("--pca", help="Add the PCA motion reward.")] = False,
+    resume: Annotated[Optional[Path], typer.Option(help="Run directory or checkpoint to continue from.", show_default=False)] = None,
+    run_dir: Annotated[Optional[Path], typer.Option(help="Where to write the run (default runs/<robot>-<motion>-<time>).", show_default=False)] = None,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """Train a residual imitation policy with PPO on a retargeted motion; checkpoints, metrics and policy.pt in a run directory."""
+    import time as clock
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from .retarget.pipeline import retarget_many
+    from .robots import load_morphology
+    from .sim.task import load_task
+    from .train.runner import TrainRequest, train as run_training
+
+    if preset is not None and preset not in PRESETS:
+        raise XferError(f"--preset {preset!r}: expected one of {', '.join(PRESETS)}")
+    config = load_task(task)
+    ppo = config.ppo.model_copy(update={
+        k: v for k, v in {"iterations": iterations or PRESETS.get(preset or ""), "envs": envs}.items() if v
+    })
+    config = config.model_copy(update={"ppo": ppo, "pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
+    motion_store = MotionStore(store)
+    target = load_morphology(robot).robot
+    row = motion_store.row(motion)
+    if row["stage"] != "retargeted":
+        (retargeted,) = retarget_many(motion_store, robot, method, [motion])
+        motion = retargeted.motion_id
+    folder = run_dir or Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}"
+    request = TrainRequest(robot, motion, config, folder, seed, resume, None if minutes is None else 60 * minutes)
+    columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+               TextColumn("{task.fields[status]}"))
+    with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
+        job = bar.add_task(target, total=ppo.iterations, status="")
+
+        def report(done: int, total: int, line: dict) -> None:
+            status = f"contact match {line['track/contact_match']:.2f}, non-foot {line['track/nonfoot_contact']:.3f}"
+            bar.update(job, completed=done, status=status)
+
+        policy = run_training(request, motion_store, report)
+    out.print(f"trained {target} on {motion}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
+
+
 robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)
 app.add_typer(robots_app, name="robots")
 RobotArgument = Annotated[str, typer.Argument(help="A shipped robot's name (see `xfer robots list`) or a robot YAML path.")]

@@ -62,3 +62,14 @@ def test_every_robot_yaml_key_is_in_the_robots_doc():
                           ("joint_limits", JointLimits), ("overrides", Overrides)):
         keys += [f"{parent}.{key}" for key in model.model_fields]
     assert not [key for key in keys if f"| `{key}` |" not in text]
+
+
+def test_every_task_key_is_in_the_train_doc():
+    from robomimic_xfer.sim.task import TaskConfig
+
+    text = (DOCS / "train.md").read_text()
+    keys = []
+    for name, field in TaskConfig.model_fields.items():
+        sub = getattr(field.annotation, "model_fields", None)
+        keys += [f"{name}.{key}" for key in sub] if sub else [name]
+    assert not [key for key in keys if f"| `{key}` |" not in text]

@@ -117,9 +117,14 @@ class MotionStore:
         return pa.table(columns).replace_schema_metadata(metadata)
 
     def row(self, motion_id: str) -> pd.Series:
-        """The catalog row of ``motion_id``; the error lists close ids when it is unknown."""
+        """The catalog row of ``motion_id``, or of the one motion whose id starts with it (``saytap-solo8-mask-trot``);
+        the error lists candidates when there are none or several."""
         rows = read_catalog(self.catalog_path)
         match = rows[rows["motion_id"] == motion_id]
+        if match.empty:
+            match = rows[rows["motion_id"].str.startswith(motion_id)]
+        if len(match) > 1:
+            raise XferError(f"motion {motion_id!r} is ambiguous in store {self.root}: {', '.join(match['motion_id'])}")
         if match.empty:
             hint = ", ".join(rows["motion_id"].head(5)) or "the store is empty: run `xfer ingest`"
             raise XferError(f"no motion {motion_id!r} in store {self.root} (some stored ids: {hint})")

@@ -154,3 +154,10 @@ def test_store_path_comes_from_the_environment(monkeypatch, tmp_path):
     monkeypatch.setenv("XFER_STORE", str(tmp_path / "env-store"))
     assert MotionStore().root == tmp_path / "env-store"
     assert MotionStore(tmp_path / "explicit").root == tmp_path / "explicit"
+
+
+def test_a_unique_id_prefix_names_a_motion(store):
+    ingest(None, store)
+    assert store.row("saytap-trot-forward")["label"] == "trot forward slowly"
+    with pytest.raises(XferError, match="ambiguous"):
+        store.row("saytap-trot-")

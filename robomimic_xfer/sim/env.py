@@ -1,0 +1,200 @@
+"""The vectorised imitation environment (numpy): N copies of the target robot tracking a reference motion.
+
+Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): reference angles plus
+``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
+in C threads under the robot's PD (eq. 2). Observations (eq. 3): base quaternion, joint angles, joint velocities,
+cos and sin of 2 pi i / T. The critic also sees base height, base velocities, foot contacts and the reference
+angles. Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the
+end of the reference (a time-out) or on the task's terminations; ended copies restart by themselves.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..robots.mjcf import SimModel
+from .batch import BatchSim
+from .pca import MotionPCA, motion_features
+from .reference import Reference
+from .rewards import orientation_error, reward_terms, total_reward
+from .task import TaskConfig
+
+
+class ImitationEnv:
+    def __init__(self, sim: SimModel, reference: Reference, task: TaskConfig, envs: int, seed: int = 0, pca: MotionPCA | None = None):
+        self.sim, self.reference, self.task, self.num_envs = sim, reference, task, envs
+        self.dof = sim.morphology.dof
+        self.num_actions = self.dof * (2 if task.control.velocity_scale > 0 else 1)
+        self.max_episode_length = reference.frames - 1
+        self.substeps = max(1, int(round(1.0 / (reference.fps * sim.model.opt.timestep))))
+        self.batch = BatchSim(sim, task.threads)
+        self.rng = np.random.default_rng(seed)
+        self.pca = pca if task.pca.enabled else None
+        limits = np.array([joint.torque_limit for joint in sim.morphology.joints])
+        self.torque_limits = limits
+        self.sigmas = dict(task.rewards.sigmas, max_torque=task.rewards.torque_sigma_per_limit * float(limits.max()))
+        self.initial_state = self._settled_state()
+        self.states = np.tile(self.initial_state, (envs, 1))
+        self.index = np.zeros(envs, dtype=np.int64)
+        self.previous_action = np.zeros((envs, self.num_actions))
+        self.first = np.ones(envs, dtype=bool)
+        self.window = np.zeros((envs, task.pca.window, 7 + self.dof + 6 - 3)) if self.pca else None
+        self.contacts = np.zeros((envs, 4), dtype=bool)
+        self.reset(np.arange(envs))
+
+    # --- state ---
+    def _settled_state(self) -> np.ndarray:
+        import mujoco
+
+        data = mujoco.MjData(self.sim.model)
+        self.sim.standing_state(data, height_margin=0.002, pose=self.reference.joint_pos[0])
+        for _ in range(int(round(self.task.control.hold_s / self.sim.model.opt.timestep))):
+            mujoco.mj_step(self.sim.model, data)
+        return self.batch.state_of(data)
+
+    def reset(self, envs: np.ndarray) -> None:
+        """Restart ``envs``: at the settled first pose, or (reference state initialisation) at a random frame."""
+        self.states[envs] = self.initial_state
+        self.index[envs] = 0
+        if self.task.reference_state_init and len(envs):
+            frames = self.rng.integers(0, self.max_episode_length, len(envs))
+            self.index[envs] = frames
+            self.states[envs] = [self._reference_state(frame) for frame in frames]
+        self.previous_action[envs] = 0.0
+        self.first[envs] = True
+
+    def _reference_state(self, frame: int) -> np.ndarray:
+        import mujoco
+
+        state = self.initial_state.copy()
+        ref, qpos, qvel = self.reference, self.batch.qpos, self.batch.qvel
+        position = state[qpos].copy()
+        position[2] = ref.base_pos[frame, 2]
+        position[3:7] = ref.base_quat[frame]
+        position[self.sim.qpos_index] = ref.joint_pos[frame]
+        rotation = np.empty(9)
+        mujoco.mju_quat2Mat(rotation, ref.base_quat[frame])
+        velocity = np.zeros(self.sim.model.nv)
+        velocity[:3] = rotation.reshape(3, 3) @ ref.base_lin_vel[frame]
+        velocity[3:6] = ref.base_ang_vel[frame]
+        velocity[self.sim.dof_index] = ref.joint_vel[frame]
+        state[qpos], state[qvel] = position, velocity
+        return state
+
+    # --- observations ---
+    def _joint_state(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return states[:, self.batch.qpos][:, self.sim.qpos_index], states[:, self.batch.qvel][:, self.sim.dof_index]
+
+    def observations(self) -> tuple[np.ndarray, np.ndarray]:
+        """(actor, privileged) observations: the critic sees both."""
+        qpos = self.states[:, self.batch.qpos]
+        joint_pos, joint_vel = self._joint_state(self.states)
+        phase = 2 * np.pi * self.index / self.max_episode_length
+        actor = np.hstack([qpos[:, 3:7], joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None]])
+        qvel = self.states[:, self.batch.qvel]
+        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.reference.joint_pos[self.index]])
+        return actor, privileged
+
+    # --- stepping ---
+    def _correction(self, actions: np.ndarray) -> np.ndarray:
+        """The bounded correction the robot receives (rad, and rad/s): what the action-difference term compares."""
+        scales = np.full(self.num_actions, self.task.control.action_scale)
+        scales[self.dof :] = self.task.control.velocity_scale
+        return scales * np.tanh(actions)
+
+    def targets(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """PD targets (eq. 1) of ``actions`` at the current reference frames."""
+        control = self.task.control
+        joint_target = self.reference.joint_pos[self.index] + control.action_scale * np.tanh(actions[:, : self.dof])
+        velocity_target = self.reference.joint_vel[self.index].copy()
+        if control.velocity_scale > 0:
+            velocity_target += control.velocity_scale * np.tanh(actions[:, self.dof :])
+        return joint_target, velocity_target
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Advance every copy one policy step; returns (rewards, terminated, time_outs, info)."""
+        sim, ref = self.sim, self.reference
+        joint_target, velocity_target = self.targets(actions)
+        correction = self._correction(actions)
+        ctrl = np.zeros((self.num_envs, sim.model.nu))
+        ctrl[:, sim.actuator_index] = joint_target + (sim.kd / sim.kp) * velocity_target
+        trajectory = self.batch.step(self.states, ctrl, self.substeps)
+        before = np.concatenate([self.states[:, None], trajectory[:, :-1]], axis=1)
+        q_before = before[..., self.batch.qpos][..., sim.qpos_index]
+        qd_before = before[..., self.batch.qvel][..., sim.dof_index]
+        torque = sim.kp * (joint_target[:, None] - q_before) + sim.kd * (velocity_target[:, None] - qd_before)
+        max_torque = np.abs(np.clip(torque, -self.torque_limits, self.torque_limits)).max(axis=(1, 2))
+        self.states = trajectory[:, -1].copy()
+        nonfoot = np.zeros(self.num_envs, dtype=np.int64)
+        for env, state in enumerate(self.states):
+            self.contacts[env], nonfoot[env] = self.batch.contacts(state)
+        frame = self.index
+        joint_pos, joint_vel = self._joint_state(self.states)
+        quat = self.states[:, self.batch.qpos][:, 3:7]
+        terms = reward_terms(
+            quat=quat, quat_ref=ref.base_quat[frame], joint_pos=joint_pos, joint_pos_ref=ref.joint_pos[frame],
+            contacts=self.contacts, contacts_ref=ref.contacts[frame], action=correction,
+            previous_action=self.previous_action, first_step=self.first, max_torque=max_torque, sigmas=self.sigmas,
+        )
+        rewards = total_reward(terms, self.task.rewards.weights)
+        if self.pca is not None:
+            terms["pca"] = self._pca_reward(quat, joint_pos)
+            rewards = rewards + self.task.pca.weight * terms["pca"]
+        orientation = orientation_error(quat, ref.base_quat[frame])
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        if self.task.terminations.nonfoot_contact:
+            terminated |= nonfoot > 0
+        if self.task.terminations.orientation_error_rad is not None:
+            terminated |= orientation > self.task.terminations.orientation_error_rad
+        self.index = self.index + 1
+        time_outs = (self.index >= self.max_episode_length) & ~terminated
+        info = {
+            "terms": terms,
+            "joint_error": np.sqrt(np.mean(np.square(joint_pos - ref.joint_pos[frame]), axis=1)),
+            "contact_match": np.all(self.contacts == ref.contacts[frame], axis=1),
+            "nonfoot": nonfoot > 0,
+            "forward_velocity": self._forward_velocity(),
+            "frame": frame,
+        }
+        self.previous_action = correction
+        self.first[:] = False
+        done = terminated | time_outs
+        self.reset(np.flatnonzero(done))
+        return rewards, terminated, time_outs, info
+
+    def _forward_velocity(self) -> np.ndarray:
+        import mujoco
+
+        velocity = np.empty(self.num_envs)
+        rotation = np.empty(9)
+        for env, state in enumerate(self.states):
+            mujoco.mju_quat2Mat(rotation, state[self.batch.qpos][3:7])
+            velocity[env] = (rotation.reshape(3, 3).T @ state[self.batch.qvel][:3])[0]
+        return velocity
+
+    def _pca_reward(self, quat: np.ndarray, joint_pos: np.ndarray) -> np.ndarray:
+        """Fill each copy's window with its state; on the window's last step, reward its similarity to the
+        reference's window in PCA space (the reward is 0 on the other steps)."""
+        k = self.task.pca.window
+        velocities = np.array([self._base_velocities(state) for state in self.states])
+        features = motion_features(quat, joint_pos, velocities[:, :3], velocities[:, 3:])
+        slot = self.index % k
+        self.window[np.arange(self.num_envs), slot] = features
+        reward = np.zeros(self.num_envs)
+        full = (slot == k - 1) & (self.index >= k - 1)
+        if full.any():
+            ref = self.reference
+            starts = self.index[full] - (k - 1)
+            frames = starts[:, None] + np.arange(k)
+            reference = motion_features(ref.base_quat[frames].reshape(-1, 4), ref.joint_pos[frames].reshape(-1, self.dof),
+                                        ref.base_lin_vel[frames].reshape(-1, 3), ref.base_ang_vel[frames].reshape(-1, 3))
+            reward[full] = self.pca.reward(self.window[full], reference.reshape(len(starts), k, -1), self.task.pca.sigma)
+        return reward
+
+    def _base_velocities(self, state: np.ndarray) -> np.ndarray:
+        import mujoco
+
+        rotation = np.empty(9)
+        mujoco.mju_quat2Mat(rotation, state[self.batch.qpos][3:7])
+        qvel = state[self.batch.qvel]
+        return np.concatenate([rotation.reshape(3, 3).T @ qvel[:3], qvel[3:6]])

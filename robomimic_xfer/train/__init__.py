@@ -1,0 +1,1 @@
+"""Training residual imitation policies with PPO (rsl-rl-lib) on the imitation environment."""

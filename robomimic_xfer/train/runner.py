@@ -1,0 +1,164 @@
+"""``xfer train``: PPO (rsl-rl-lib) on a retargeted motion, into a run directory.
+
+A run directory holds ``config.json`` (robot, motion, task and PPO settings, seed, toolkit version, machine),
+``metrics.jsonl`` (one line per iteration: reward terms, tracking, losses, timings), ``checkpoints/model_<it>.pt``,
+``pca.json`` when the PCA reward is on, and ``policy.pt`` (TorchScript, deterministic actor) when training ends.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import platform
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from .. import __version__
+from ..errors import XferError
+from ..robots import load_sim_model
+from ..sim.env import ImitationEnv
+from ..sim.pca import MotionPCA, fit_motion_pca, motion_features
+from ..sim.reference import Reference, reference_from_motion
+from ..sim.task import TaskConfig
+from ..store import MotionStore
+from .vec_env import RslImitationEnv
+
+
+@dataclass
+class TrainRequest:
+    robot: str
+    motion_id: str
+    task: TaskConfig
+    run_dir: Path
+    seed: int = 0
+    resume: Path | None = None
+    budget_s: float | None = None  # stop after this much wall time, whatever the iteration count
+
+
+def rsl_config(task: TaskConfig) -> dict:
+    ppo = task.ppo
+    return {
+        "num_steps_per_env": ppo.steps_per_env,
+        "save_interval": ppo.save_interval,
+        "obs_groups": {"actor": ["policy"], "critic": ["policy", "privileged"]},
+        "algorithm": {
+            "class_name": "PPO", "learning_rate": ppo.learning_rate, "num_learning_epochs": ppo.epochs,
+            "num_mini_batches": ppo.mini_batches, "gamma": ppo.gamma, "lam": ppo.lam, "clip_param": ppo.clip,
+            "entropy_coef": ppo.entropy_coef, "desired_kl": ppo.desired_kl, "schedule": "adaptive",
+        },
+        "actor": {
+            "class_name": "MLPModel", "hidden_dims": list(ppo.hidden_dims), "activation": ppo.activation,
+            "obs_normalization": ppo.obs_normalization,
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": ppo.init_std},
+        },
+        "critic": {
+            "class_name": "MLPModel", "hidden_dims": list(ppo.hidden_dims), "activation": ppo.activation,
+            "obs_normalization": ppo.obs_normalization,
+        },
+    }
+
+
+def reference_pca(store: MotionStore, robot: str, task: TaskConfig, canonical_joints: list[str]) -> MotionPCA:
+    """The PCA of every retargeted reference of ``robot`` in the store."""
+    rows = store.catalog(stage="retargeted", robot=robot)
+    trajectories = []
+    for motion_id in rows["motion_id"]:
+        ref = reference_from_motion(store.load(motion_id), canonical_joints)
+        trajectories.append(motion_features(ref.base_quat, ref.joint_pos, ref.base_lin_vel, ref.base_ang_vel))
+    return fit_motion_pca(trajectories, task.pca.window, task.pca.components)
+
+
+def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:
+    motion = store.load(motion_id)
+    sim = load_sim_model(robot)
+    if motion.stage != "retargeted" or motion.robot != sim.morphology.robot:
+        raise XferError(f"motion {motion_id} is {motion.stage} for {motion.robot}; expected a motion retargeted for {sim.morphology.robot}")
+    return reference_from_motion(motion, sim.morphology.canonical_joints)
+
+
+def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
+    """Train, checkpointing into ``request.run_dir``; returns the exported policy's path."""
+    from rsl_rl.runners import OnPolicyRunner
+
+    task = request.task
+    sim = load_sim_model(request.robot)
+    reference = load_reference(store, request.robot, request.motion_id)
+    checkpoint = _check_resume(request, sim.morphology.robot)
+    pca = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints) if task.pca.enabled else None
+    torch.manual_seed(request.seed)
+    env = RslImitationEnv(ImitationEnv(sim, reference, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
+    run_dir = request.run_dir
+    (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
+    config = {
+        "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_id": request.motion_id,
+        "seed": request.seed, "task": task.model_dump(), "toolkit_version": __version__,
+        "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
+        "observation_size": env.env.observations()[0].shape[1], "action_size": env.num_actions,
+    }
+    (run_dir / "config.json").write_text(json.dumps(config, indent=2))
+    if pca is not None:
+        (run_dir / "pca.json").write_text(json.dumps(pca.to_dict()))
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
+        runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device="cpu")
+    start_iteration = 0
+    if checkpoint is not None:
+        saved = torch.load(checkpoint, weights_only=True)
+        runner.alg.load(saved, None, True)
+        start_iteration = int(saved["iter"]) + 1
+    metrics_path = run_dir / "metrics.jsonl"
+    started = time.perf_counter()
+    total = task.ppo.iterations
+    observations = env.get_observations()
+    runner.alg.train_mode()
+    for iteration in range(start_iteration, start_iteration + total):
+        tick = time.perf_counter()
+        with torch.inference_mode():
+            for _ in range(task.ppo.steps_per_env):
+                actions = runner.alg.act(observations)
+                observations, rewards, dones, extras = env.step(actions)
+                runner.alg.process_env_step(observations, rewards, dones, extras)
+            runner.alg.compute_returns(observations)
+        collected = time.perf_counter()
+        losses = runner.alg.update()
+        done = iteration - start_iteration + 1
+        line = {
+            "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
+            "env_steps": (iteration + 1) * task.ppo.steps_per_env * task.ppo.envs, "elapsed_s": time.perf_counter() - started,
+            **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
+        }
+        with metrics_path.open("a") as handle:
+            handle.write(json.dumps(line) + "\n")
+        runner.current_learning_iteration = iteration
+        if done % task.ppo.save_interval == 0 or done == total:
+            runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
+        if progress is not None:
+            progress(done, total, line)
+        if request.budget_s is not None and line["elapsed_s"] >= request.budget_s:
+            if done % task.ppo.save_interval:
+                runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
+            break
+    runner.export_policy_to_jit(str(run_dir), "policy.pt")
+    env.env.batch.close()
+    return run_dir / "policy.pt"
+
+
+def _check_resume(request: TrainRequest, robot: str) -> Path | None:
+    """The checkpoint to resume from, after checking it was trained for this robot and motion."""
+    if request.resume is None:
+        return None
+    path = request.resume
+    if path.is_dir():
+        checkpoints = sorted(path.glob("checkpoints/model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+        if not checkpoints:
+            raise XferError(f"--resume {path}: no checkpoints/model_<iteration>.pt in it")
+        path = checkpoints[-1]
+    if not path.is_file():
+        raise XferError(f"--resume {path}: no such checkpoint")
+    infos = torch.load(path, weights_only=True).get("infos") or {}
+    if infos.get("robot") != robot:
+        raise XferError(f"--resume {path}: trained for robot {infos.get('robot')!r}, not {robot!r}")
+    return path

@@ -1,0 +1,53 @@
+"""The imitation environment as an rsl-rl-lib ``VecEnv`` (torch tensors, TensorDict observations)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from ..sim.env import ImitationEnv
+
+
+class RslImitationEnv(VecEnv):
+    """Observation groups: ``policy`` (proprioception, eq. 3) and ``privileged`` (what only the critic sees)."""
+
+    def __init__(self, env: ImitationEnv, cfg: dict):
+        self.env = env
+        self.num_envs = env.num_envs
+        self.num_actions = env.num_actions
+        self.max_episode_length = env.max_episode_length
+        self.device = "cpu"
+        self.cfg = cfg
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
+        self.stats: dict[str, list[float]] = {}
+
+    def get_observations(self) -> TensorDict:
+        actor, privileged = self.env.observations()
+        return TensorDict(
+            {"policy": torch.as_tensor(actor, dtype=torch.float32), "privileged": torch.as_tensor(privileged, dtype=torch.float32)},
+            batch_size=[self.num_envs],
+        )
+
+    def step(self, actions: torch.Tensor):
+        rewards, terminated, time_outs, info = self.env.step(actions.detach().cpu().numpy().astype(np.float64))
+        self.episode_length_buf = torch.as_tensor(self.env.index, dtype=torch.long)
+        log = {f"reward/{name}": float(value.mean()) for name, value in info["terms"].items()}
+        log |= {
+            "track/joint_rmse_rad": float(info["joint_error"].mean()),
+            "track/contact_match": float(info["contact_match"].mean()),
+            "track/nonfoot_contact": float(info["nonfoot"].mean()),
+            "track/forward_mps": float(info["forward_velocity"].mean()),
+        }
+        for key, value in log.items():
+            self.stats.setdefault(key, []).append(value)
+        dones = torch.as_tensor(terminated | time_outs)
+        extras = {"time_outs": torch.as_tensor(time_outs), "log": {}}
+        return self.get_observations(), torch.as_tensor(rewards, dtype=torch.float32), dones, extras
+
+    def take_stats(self) -> dict[str, float]:
+        """Means of the logged values since the last call."""
+        stats = {key: float(np.mean(values)) for key, values in self.stats.items()}
+        self.stats = {}
+        return stats
