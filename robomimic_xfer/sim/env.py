@@ -38,7 +38,8 @@ class ImitationEnv:
         self.index = np.zeros(envs, dtype=np.int64)
         self.previous_action = np.zeros((envs, self.num_actions))
         self.first = np.ones(envs, dtype=bool)
-        self.window = np.zeros((envs, task.pca.window, 7 + self.dof + 6 - 3)) if self.pca else None
+        features = 4 + self.dof + 6  # quaternion, joint angles, base linear and angular velocity
+        self.window = np.zeros((envs, task.pca.window, features)) if self.pca else None
         self.contacts = np.zeros((envs, 4), dtype=bool)
         self.reset(np.arange(envs))
 
@@ -163,14 +164,7 @@ class ImitationEnv:
         return rewards, terminated, time_outs, info
 
     def _forward_velocity(self) -> np.ndarray:
-        import mujoco
-
-        velocity = np.empty(self.num_envs)
-        rotation = np.empty(9)
-        for env, state in enumerate(self.states):
-            mujoco.mju_quat2Mat(rotation, state[self.batch.qpos][3:7])
-            velocity[env] = (rotation.reshape(3, 3).T @ state[self.batch.qvel][:3])[0]
-        return velocity
+        return np.array([self._base_velocities(state)[0] for state in self.states])
 
     def _pca_reward(self, quat: np.ndarray, joint_pos: np.ndarray) -> np.ndarray:
         """Fill each copy's window with its state; on the window's last step, reward its similarity to the
@@ -192,6 +186,7 @@ class ImitationEnv:
         return reward
 
     def _base_velocities(self, state: np.ndarray) -> np.ndarray:
+        """Base linear (base frame) and angular velocity of one state."""
         import mujoco
 
         rotation = np.empty(9)
