@@ -19,7 +19,7 @@ import json
 import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -103,27 +103,36 @@ class SimModel:
         frame, so a knee on the floor still counts as a knee.
         """
         feet = np.zeros(len(LEGS), dtype=bool)
-        nonfoot = 0
-        for contact in range(data.ncon):
-            geom1, geom2 = data.contact.geom[contact]
-            if self.floor_geom not in (geom1, geom2):
-                continue
-            other = geom2 if geom1 == self.floor_geom else geom1
-            leg = self._foot_leg(other, data, data.contact.pos[contact])
-            if leg is None:
-                nonfoot += 1
-            else:
-                feet[leg] = True
-        return feet, nonfoot
+        if data.ncon == 0:
+            return feet, 0
+        geoms = data.contact.geom[: data.ncon]
+        on_floor = (geoms == self.floor_geom).any(axis=1)
+        other = np.where(geoms[:, 0] == self.floor_geom, geoms[:, 1], geoms[:, 0])[on_floor]
+        role = self._geom_role[other]  # leg index of a foot geom, 4 + leg of a sole geom, -1 otherwise
+        sole = role >= len(LEGS)
+        if sole.any():
+            legs = role[sole] - len(LEGS)
+            points = data.contact.pos[: data.ncon][on_floor][sole]
+            distance = np.linalg.norm(points - data.xpos[self._foot_body_ids[legs]], axis=1)
+            role[np.flatnonzero(sole)] = np.where(distance <= self._foot_distances[legs], legs, -1)
+        feet[role[role >= 0]] = True
+        return feet, int((role < 0).sum())
 
-    def _foot_leg(self, geom: int, data, point: np.ndarray) -> int | None:
+    @cached_property
+    def _geom_role(self) -> np.ndarray:
+        role = np.full(self.model.ngeom, -1, dtype=np.int64)
         for index, leg in enumerate(LEGS):
-            if geom in self.foot_geoms[leg]:
-                return index
-            if geom in self.sole_geoms[leg]:
-                near = np.linalg.norm(point - data.xpos[self.foot_bodies[leg]]) <= self.foot_contact_distance(leg)
-                return index if near else None
-        return None
+            role[self.sole_geoms[leg]] = len(LEGS) + index
+            role[self.foot_geoms[leg]] = index
+        return role
+
+    @cached_property
+    def _foot_body_ids(self) -> np.ndarray:
+        return np.array([self.foot_bodies[leg] for leg in LEGS])
+
+    @cached_property
+    def _foot_distances(self) -> np.ndarray:
+        return np.array([self.foot_contact_distance(leg) for leg in LEGS])
 
 
 def cache_dir() -> Path:
