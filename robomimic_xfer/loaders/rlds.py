@@ -14,6 +14,7 @@ import numpy as np
 
 from ..dataset_card import DatasetCard
 from ..errors import BadInputError
+from ..quiet_tensorflow import quiet_tensorflow
 from ..motion import Motion, Provenance
 from .frames import motion_from_frames
 
@@ -21,8 +22,7 @@ FORMAT = "rlds"
 
 
 def _tfds():
-    os.environ.setdefault("TF_CPP_MIN_LOG_LEVEL", "3")
-    os.environ.setdefault("TF_ENABLE_ONEDNN_OPTS", "0")  # silences a start-up notice; we only decode records
+    quiet_tensorflow()
     import tensorflow as tf
     import tensorflow_datasets as tfds
 

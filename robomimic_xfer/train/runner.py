@@ -19,6 +19,7 @@ import torch
 
 from .. import __version__
 from ..errors import XferError
+from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
 from ..sim.env import ImitationEnv
 from ..sim.pca import MotionPCA, fit_motion_pca, motion_features
@@ -82,6 +83,7 @@ def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:
 
 def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     """Train, checkpointing into ``request.run_dir``; returns the exported policy's path."""
+    quiet_tensorflow()
     from rsl_rl.runners import OnPolicyRunner
 
     task = request.task
