@@ -26,11 +26,19 @@ def _children(store: MotionStore, parent_id: str, stage: str) -> pd.DataFrame:
     return rows[rows["parent_id"] == parent_id]
 
 
-def _require_robot(motion: Motion | pd.Series) -> None:
+def _has_robot_yaml(robot: str) -> bool:
     try:
-        load_robot_spec(motion.robot if isinstance(motion, Motion) else motion["robot"])
-    except XferError as exc:
-        raise XferError(f"motion {motion.motion_id if isinstance(motion, Motion) else motion['motion_id']}: its robot has no robot YAML to replay it on ({exc})") from None
+        load_robot_spec(robot)
+    except XferError:
+        return False
+    return True
+
+
+def unprocessed_raw(store: MotionStore) -> list[str]:
+    """Raw motions whose robot has a robot YAML (so they can be replayed) and that have no processed motion yet."""
+    done = set(store.catalog(stage="processed")["parent_id"])
+    rows = store.catalog(stage="raw")
+    return [row.motion_id for row in rows.itertuples() if row.motion_id not in done and _has_robot_yaml(row.robot)]
 
 
 def processed_motion(store: MotionStore, motion_id: str) -> Motion:
@@ -43,7 +51,8 @@ def processed_motion(store: MotionStore, motion_id: str) -> Motion:
     done = _children(store, motion_id, "processed")
     if len(done):
         return store.load(done["motion_id"].iloc[0])
-    _require_robot(row)
+    if not _has_robot_yaml(row["robot"]):
+        raise XferError(f"motion {motion_id}: its robot has no robot YAML to replay it on (robot {row['robot']!r})")
     processed = process_motion(store.load(motion_id), load_sim_model(row["robot"]))
     store.add(processed)
     return processed
@@ -103,32 +112,12 @@ def pick_sources(store: MotionStore, robot: str, method: str, motion_ids: list[s
     retargeted = rows[(rows["stage"] == "retargeted") & (rows["robot"] == target)]
     done_parents = {p for p, params in zip(retargeted["parent_id"], retargeted["params"]) if json.loads(params)["method"] == method}
     processed = rows[rows["stage"] == "processed"]
-    picked = [m for m in processed["motion_id"] if m not in done_parents]
-    for row in rows[rows["stage"] == "raw"].itertuples():
-        if row.motion_id in set(processed["parent_id"]):
-            continue
-        try:
-            load_robot_spec(row.robot)
-        except XferError:
-            continue
-        picked.append(row.motion_id)
-    return picked
+    return [m for m in processed["motion_id"] if m not in done_parents] + unprocessed_raw(store)
 
 
 def process_many(store: MotionStore, motion_ids: list[str] | None) -> list[Motion]:
     """Process the raw motions asked for, else every raw motion with a robot YAML and no processed motion yet."""
-    if not motion_ids:
-        rows = store.catalog(stage="raw")
-        done = set(store.catalog(stage="processed")["parent_id"])
-        motion_ids = []
-        for row in rows.itertuples():
-            try:
-                load_robot_spec(row.robot)
-            except XferError:
-                continue
-            if row.motion_id not in done:
-                motion_ids.append(row.motion_id)
-    return [processed_motion(store, motion_id) for motion_id in motion_ids]
+    return [processed_motion(store, motion_id) for motion_id in motion_ids or unprocessed_raw(store)]
 
 
 def retarget_many(store: MotionStore, robot: str, method: str, motion_ids: list[str] | None, own_knees: bool = False) -> list[Motion]:
