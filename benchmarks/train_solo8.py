@@ -2,8 +2,8 @@
 the open-loop baseline on the same reference. Not part of CI.
 
 Usage: ``python benchmarks/train_solo8.py [--minutes 15] [--method mask] [--out runs/bench-train-solo8]``.
-Prints the open-loop and trained figures (reward terms, joint RMSE, contact match, non-foot contact, falls,
-forward speed; means over 4 copies with perturbed starts) and writes them to ``<out>/benchmark.json``.
+Prints the open-loop and trained figures (every metric of docs/metrics.md under the default evaluation protocol:
+6 rollouts, perturbed starts and gains) and writes them to ``<out>/benchmark.json``.
 """
 
 from __future__ import annotations
@@ -15,17 +15,15 @@ import tempfile
 import time
 from pathlib import Path
 
-import torch
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol  # noqa: E402
+from robomimic_xfer.evaluate.report import format_metric  # noqa: E402
 from robomimic_xfer.ingest import ingest  # noqa: E402
 from robomimic_xfer.retarget.pipeline import retarget_many  # noqa: E402
-from robomimic_xfer.robots import load_sim_model  # noqa: E402
-from robomimic_xfer.sim.rollout import evaluate  # noqa: E402
 from robomimic_xfer.sim.task import load_task  # noqa: E402
 from robomimic_xfer.store import MotionStore  # noqa: E402
-from robomimic_xfer.train.runner import TrainRequest, load_reference, train  # noqa: E402
+from robomimic_xfer.train.runner import TrainRequest, train  # noqa: E402
 
 
 def main() -> None:
@@ -42,9 +40,8 @@ def main() -> None:
     (motion,) = retarget_many(store, "solo8", args.method, [raw_id])
     task = load_task(args.task)
     task = task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 1_000_000, "save_interval": 200})})
-    sim = load_sim_model("solo8")
-    reference = load_reference(store, "solo8", motion.motion_id)
-    open_loop = evaluate(sim, reference, task)
+    protocol = load_protocol()
+    open_loop = evaluate_open_loop(store, "solo8", motion.motion_id, protocol, task)["metrics"]
     start = time.perf_counter()
     last = {}
 
@@ -54,10 +51,9 @@ def main() -> None:
             print(f"iteration {done}: {line['elapsed_s']:.0f} s, contact match {line['track/contact_match']:.2f}, "
                   f"non-foot {line['track/nonfoot_contact']:.3f}, joint RMSE {line['track/joint_rmse_rad']:.3f}", flush=True)
 
-    policy_path = train(TrainRequest("solo8", motion.motion_id, task, args.out, budget_s=60 * args.minutes), store, report)
+    train(TrainRequest("solo8", motion.motion_id, task, args.out, budget_s=60 * args.minutes), store, report)
     wall = time.perf_counter() - start
-    policy = torch.jit.load(str(policy_path))
-    trained = evaluate(sim, reference, task, lambda obs: policy(torch.as_tensor(obs, dtype=torch.float32)).detach().numpy())
+    trained = evaluate_run(args.out, store, protocol)["metrics"]
     result = {"motion_id": motion.motion_id, "train_wall_s": wall, "iterations": last.get("iteration", -1) + 1,
               "env_steps": last.get("env_steps"), "open_loop": open_loop, "trained": trained}
     (args.out / "benchmark.json").write_text(json.dumps(result, indent=2))
@@ -65,7 +61,7 @@ def main() -> None:
     print("| metric | open loop | trained |")
     print("|---|---|---|")
     for key in open_loop:
-        print(f"| {key} | {open_loop[key]:.3f} | {trained[key]:.3f} |")
+        print(f"| {key} | {format_metric(key, open_loop[key])} | {format_metric(key, trained[key])} |")
 
 
 if __name__ == "__main__":

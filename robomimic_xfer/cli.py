@@ -176,7 +176,6 @@ def train(
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    from .retarget.pipeline import retarget_many
     from .robots import load_morphology
     from .sim.task import load_task
     from .train.runner import TrainRequest, train as run_training
@@ -190,10 +189,7 @@ def train(
     config = config.model_copy(update={"ppo": ppo, "pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
     motion_store = MotionStore(store)
     target = load_morphology(robot).robot
-    row = motion_store.row(motion)
-    if row["stage"] != "retargeted":
-        (retargeted,) = retarget_many(motion_store, robot, method, [motion])
-        motion = retargeted.motion_id
+    motion = _retargeted(motion_store, robot, motion, method)
     folder = run_dir or Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}"
     request = TrainRequest(robot, motion, config, folder, seed, resume, None if minutes is None else 60 * minutes)
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
@@ -207,6 +203,54 @@ def train(
 
         policy = run_training(request, motion_store, report)
     out.print(f"trained {target} on {motion}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
+
+
+def _retargeted(store: MotionStore, robot: str, motion: str, method: str) -> str:
+    """The id of ``motion`` retargeted for ``robot``: itself when it already is, else retargeted now by ``method``."""
+    from .retarget.pipeline import retarget_many
+
+    row = store.row(motion)
+    if row["stage"] == "retargeted":
+        return row["motion_id"]
+    (retargeted,) = retarget_many(store, robot, method, [motion])
+    return retargeted.motion_id
+
+
+@app.command("eval")
+def eval_(
+    run_dir: Annotated[Optional[Path], typer.Argument(help="A run directory of `xfer train` to evaluate.", show_default=False)] = None,
+    baseline: Annotated[Optional[str], typer.Option(help="Evaluate a baseline instead of a run: open-loop.", show_default=False)] = None,
+    robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot.", show_default=False)] = None,
+    motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not).", show_default=False)] = None,
+    method: Annotated[str, typer.Option(help="With --baseline, when --motion is not retargeted yet: mask or ik.")] = "mask",
+    protocol: Annotated[Optional[Path], typer.Option(help="Protocol YAML (default: the shipped protocol, docs/metrics.md).", show_default=False)] = None,
+    output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """Score a trained run, or the open-loop baseline, on its reference under the fixed protocol; write a JSON result."""
+    from .evaluate import evaluate_open_loop, evaluate_run, load_protocol, write_result
+    from .evaluate.report import metrics_table
+
+    settings = load_protocol(protocol)
+    motion_store = MotionStore(store)
+    if (run_dir is None) == (baseline is None):
+        raise XferError("give either RUN_DIR or --baseline open-loop (with --robot and --motion)")
+    if baseline is not None:
+        if baseline != "open-loop":
+            raise XferError(f"--baseline {baseline!r}: expected open-loop")
+        if robot is None or motion is None:
+            raise XferError("--baseline open-loop needs --robot and --motion")
+        motion_id = _retargeted(motion_store, robot, motion, method)
+        with err.status(f"evaluating the open-loop baseline on {motion_id} ({settings.rollouts} rollouts)"):
+            result = evaluate_open_loop(motion_store, robot, motion_id, settings)
+        output = output or Path("runs") / "eval" / f"{motion_id}-open-loop.json"
+    else:
+        with err.status(f"evaluating {run_dir} ({settings.rollouts} rollouts)"):
+            result = evaluate_run(run_dir, motion_store, settings)
+        output = output or run_dir / "eval.json"
+    write_result(result, output)
+    out.print(metrics_table(result))
+    out.print(f"wrote {output}", highlight=False, soft_wrap=True)
 
 
 robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)

@@ -14,11 +14,12 @@ as a MuJoCo ``general`` actuator with gain kp and bias (0, -kp, -kd); its contro
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
 from pathlib import Path
 
@@ -51,6 +52,7 @@ class SimModel:
     foot_bodies: dict[str, int]  # leg -> MuJoCo body of the foot frame
     floor_geom: int
     notes: list[str] = field(default_factory=list)  # what was patched to build the model
+    gain_scale: float = 1.0  # kp and kd are the robot YAML's times this (see ``with_gain_scale``)
 
     def foot_contact_distance(self, leg: str) -> float:
         """A contact on a sole geom within this distance (m) of the foot frame is a foot contact: the lowest
@@ -59,11 +61,18 @@ class SimModel:
 
     @property
     def kp(self) -> float:
-        return self.morphology.spec.config.pd.kp
+        return self.gain_scale * self.morphology.spec.config.pd.kp
 
     @property
     def kd(self) -> float:
-        return self.morphology.spec.config.pd.kd
+        return self.gain_scale * self.morphology.spec.config.pd.kd
+
+    def with_gain_scale(self, scale: float) -> "SimModel":
+        """A copy whose PD gains (kp and kd, so also the actuators) are ``scale`` times the robot YAML's."""
+        model = copy.deepcopy(self.model)
+        model.actuator_gainprm[self.actuator_index, 0] *= scale / self.gain_scale
+        model.actuator_biasprm[self.actuator_index, 1:3] *= scale / self.gain_scale
+        return replace(self, model=model, gain_scale=scale)
 
     def pd_ctrl(self, q_target: np.ndarray, qdot_target: np.ndarray | None = None) -> np.ndarray:
         """Actuator controls (MuJoCo order) that make the PD track ``q_target``, ``qdot_target`` (canonical order)."""

@@ -8,7 +8,7 @@ from ..robots.mjcf import SimModel
 
 
 class BatchSim:
-    """Steps ``(envs, nstate)`` full-physics states under constant controls; reads contacts back per state."""
+    """Steps ``(envs, nstate)`` full-physics states under constant controls; probes single states for contacts."""
 
     def __init__(self, sim: SimModel, threads: int = 2):
         import mujoco
@@ -41,13 +41,13 @@ class BatchSim:
         )
         return out
 
-    def contacts(self, state: np.ndarray) -> tuple[np.ndarray, int]:
-        """Feet on the floor (4,) and the number of non-foot floor contacts at ``state``."""
+    def probe(self, state: np.ndarray):
+        """A scratch ``MjData`` at ``state`` with positions, frames and contacts computed (valid until the next call)."""
         import mujoco
 
         mujoco.mj_setState(self.model, self._probe, state, self.spec)
         mujoco.mj_fwdPosition(self.model, self._probe)
-        return self.sim.ground_contacts(self._probe)
+        return self._probe
 
     def close(self) -> None:
         self._rollout.close()

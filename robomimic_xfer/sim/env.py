@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..canonical import LEGS
 from ..robots.mjcf import SimModel
 from .batch import BatchSim
 from .pca import MotionPCA, motion_features
@@ -41,6 +42,7 @@ class ImitationEnv:
         features = 4 + self.dof + 6  # quaternion, joint angles, base linear and angular velocity
         self.window = np.zeros((envs, task.pca.window, features)) if self.pca else None
         self.contacts = np.zeros((envs, 4), dtype=bool)
+        self.foot_bodies = np.array([sim.foot_bodies[leg] for leg in LEGS])
         self.reset(np.arange(envs))
 
     # --- state ---
@@ -124,14 +126,19 @@ class ImitationEnv:
         q_before = before[..., self.batch.qpos][..., sim.qpos_index]
         qd_before = before[..., self.batch.qvel][..., sim.dof_index]
         torque = sim.kp * (joint_target[:, None] - q_before) + sim.kd * (velocity_target[:, None] - qd_before)
-        max_torque = np.abs(np.clip(torque, -self.torque_limits, self.torque_limits)).max(axis=(1, 2))
+        torque = np.clip(torque, -self.torque_limits, self.torque_limits)  # what the actuators apply, every substep
+        max_torque = np.abs(torque).max(axis=(1, 2))
         self.states = trajectory[:, -1].copy()
         nonfoot = np.zeros(self.num_envs, dtype=np.int64)
+        feet = np.empty((self.num_envs, len(self.foot_bodies), 3))
         for env, state in enumerate(self.states):
-            self.contacts[env], nonfoot[env] = self.batch.contacts(state)
+            data = self.batch.probe(state)
+            self.contacts[env], nonfoot[env] = sim.ground_contacts(data)
+            feet[env] = data.xpos[self.foot_bodies]
         frame = self.index
         joint_pos, joint_vel = self._joint_state(self.states)
         quat = self.states[:, self.batch.qpos][:, 3:7]
+        base_velocity = self._base_velocity()
         terms = reward_terms(
             quat=quat, quat_ref=ref.base_quat[frame], joint_pos=joint_pos, joint_pos_ref=ref.joint_pos[frame],
             contacts=self.contacts, contacts_ref=ref.contacts[frame], action=correction,
@@ -139,7 +146,7 @@ class ImitationEnv:
         )
         rewards = total_reward(terms, self.task.rewards.weights)
         if self.pca is not None:
-            terms["pca"] = self._pca_reward(quat, joint_pos)
+            terms["pca"] = self._pca_reward(quat, joint_pos, base_velocity)
             rewards = rewards + self.task.pca.weight * terms["pca"]
         orientation = orientation_error(quat, ref.base_quat[frame])
         terminated = np.zeros(self.num_envs, dtype=bool)
@@ -154,8 +161,13 @@ class ImitationEnv:
             "joint_error": np.sqrt(np.mean(np.square(joint_pos - ref.joint_pos[frame]), axis=1)),
             "contact_match": np.all(self.contacts == ref.contacts[frame], axis=1),
             "nonfoot": nonfoot > 0,
-            "forward_velocity": self._forward_velocity(),
+            "base_velocity": base_velocity,
+            "qpos": self.states[:, self.batch.qpos].copy(),  # (envs, nq) before any reset
+            "contacts": self.contacts.copy(),  # (envs, 4) feet on the floor
+            "feet_pos": feet,  # (envs, 4, 3) world positions of the foot frames
             "frame": frame,
+            "torque": torque,  # (envs, substeps, dof) N m
+            "substep_joint_vel": qd_before,  # (envs, substeps, dof) rad/s, the joint velocities the torques act at
         }
         self.previous_action = correction
         self.first[:] = False
@@ -163,14 +175,14 @@ class ImitationEnv:
         self.reset(np.flatnonzero(done))
         return rewards, terminated, time_outs, info
 
-    def _forward_velocity(self) -> np.ndarray:
-        return np.array([self._base_velocities(state)[0] for state in self.states])
+    def _base_velocity(self) -> np.ndarray:
+        """(envs, 6): base linear (base frame) and angular velocity of every copy."""
+        return np.array([self._base_velocities(state) for state in self.states])
 
-    def _pca_reward(self, quat: np.ndarray, joint_pos: np.ndarray) -> np.ndarray:
+    def _pca_reward(self, quat: np.ndarray, joint_pos: np.ndarray, velocities: np.ndarray) -> np.ndarray:
         """Fill each copy's window with its state; on the window's last step, reward its similarity to the
         reference's window in PCA space (the reward is 0 on the other steps)."""
         k = self.task.pca.window
-        velocities = np.array([self._base_velocities(state) for state in self.states])
         features = motion_features(quat, joint_pos, velocities[:, :3], velocities[:, 3:])
         slot = self.index % k
         self.window[np.arange(self.num_envs), slot] = features

@@ -36,8 +36,8 @@ class MotionPCA:
 
 
 def motion_features(quat: np.ndarray, joint_pos: np.ndarray, lin_vel: np.ndarray, ang_vel: np.ndarray) -> np.ndarray:
-    """(frames, features) per-frame features of the PCA."""
-    return np.hstack([quat, joint_pos, lin_vel, ang_vel])
+    """(..., frames, features) per-frame features of the PCA."""
+    return np.concatenate([quat, joint_pos, lin_vel, ang_vel], axis=-1)
 
 
 def fit_motion_pca(trajectories: list[np.ndarray], window: int = 16, components: int = 16) -> MotionPCA:

@@ -38,7 +38,7 @@ class RslImitationEnv(VecEnv):
             "track/joint_rmse_rad": float(info["joint_error"].mean()),
             "track/contact_match": float(info["contact_match"].mean()),
             "track/nonfoot_contact": float(info["nonfoot"].mean()),
-            "track/forward_mps": float(info["forward_velocity"].mean()),
+            "track/forward_mps": float(info["base_velocity"][:, 0].mean()),
         }
         for key, value in log.items():
             self.stats.setdefault(key, []).append(value)

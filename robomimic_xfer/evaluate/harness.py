@@ -1,0 +1,116 @@
+"""The evaluation harness: score a trained run, or the open-loop baseline, on its reference under the protocol.
+
+Each evaluation gives one JSON-ready result: toolkit version, what was evaluated, the protocol and task, the
+metrics (``metrics.py``) and, for a trained run, how long it trained, on how many steps, on which machine.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import XferError
+from ..robots import load_sim_model
+from ..sim.pca import MotionPCA
+from ..sim.task import TaskConfig, load_task
+from ..store import MotionStore
+from ..store.atomic import write_text_atomic
+from .metrics import compute_metrics
+from .protocol import EvalProtocol
+from .recording import Policy, record_rollouts
+
+RESULT_SCHEMA_VERSION = 1
+
+
+def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None) -> dict:
+    """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction)."""
+    return _evaluate(store, robot, motion_id, protocol, task or load_task(), policy=None, run_dir=None)
+
+
+def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol) -> dict:
+    """The trained policy of ``run_dir`` (``xfer train``'s run directory) on the motion it was trained on."""
+    config = read_run_config(run_dir)
+    policy_path = run_dir / "policy.pt"
+    if not policy_path.is_file():
+        raise XferError(f"{policy_path}: no exported policy (training exports policy.pt when it ends; resume it to finish)")
+    robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
+    result = _evaluate(store, robot, config["motion_id"], protocol, TaskConfig.model_validate(config["task"]),
+                       policy=load_policy(policy_path), run_dir=run_dir)
+    return result | {"training": training_summary(run_dir, config)}
+
+
+def read_run_config(run_dir: Path) -> dict:
+    path = run_dir / "config.json"
+    try:
+        config = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise XferError(f"{run_dir}: not a run directory (no config.json; `xfer train` writes one)") from None
+    except json.JSONDecodeError as exc:
+        raise XferError(f"{path}: not valid JSON ({exc})") from exc
+    missing = [key for key in ("robot", "robot_yaml", "motion_id", "task") if key not in config]
+    if missing:
+        raise XferError(f"{path}: missing {', '.join(missing)}")
+    return config
+
+
+def load_policy(path: Path) -> Policy:
+    """The TorchScript actor of a run as a function of numpy observations."""
+    import torch
+
+    module = torch.jit.load(str(path))
+    module.eval()
+
+    def act(observations: np.ndarray) -> np.ndarray:
+        with torch.inference_mode():
+            return module(torch.as_tensor(observations, dtype=torch.float32)).numpy().astype(np.float64)
+
+    return act
+
+
+def training_summary(run_dir: Path, config: dict) -> dict:
+    """Wall-clock training time (all sessions of a resumed run), iterations, environment steps, machine."""
+    lines = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines() if line.strip()]
+    if not lines:
+        raise XferError(f"{run_dir / 'metrics.jsonl'}: no training iterations recorded")
+    return {
+        "wall_s": float(sum(line["collect_s"] + line["learn_s"] for line in lines)),
+        "iterations": int(lines[-1]["iteration"]) + 1,
+        "env_steps": int(lines[-1]["env_steps"]),
+        "machine": config.get("machine", {}),
+    }
+
+
+def _evaluate(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
+              policy: Policy | None, run_dir: Path | None) -> dict:
+    from ..train.runner import load_reference, reference_pca
+
+    sim = load_sim_model(robot)
+    reference = load_reference(store, robot, motion_id)
+    pca_file = None if run_dir is None else run_dir / "pca.json"
+    if pca_file is not None and pca_file.is_file():
+        pca, pca_source = MotionPCA.from_dict(json.loads(pca_file.read_text())), "run"
+    else:
+        pca, pca_source = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints), "store"
+    rollouts = record_rollouts(sim, reference, task, protocol, policy)
+    return {
+        "schema_version": RESULT_SCHEMA_VERSION,
+        "toolkit_version": __version__,
+        "subject": "open-loop" if policy is None else "policy",
+        "robot": sim.morphology.robot,
+        "motion_id": motion_id,
+        "run_dir": None if run_dir is None else str(run_dir),
+        "protocol": protocol.model_dump(),
+        "task": task.model_dump(),
+        "pca_source": pca_source,
+        "evaluated_on": {"platform": platform.platform(), "processor": platform.machine()},
+        "metrics": compute_metrics(rollouts, reference, sim.morphology, pca, protocol),
+        "training": None,
+    }
+
+
+def write_result(result: dict, path: Path) -> None:
+    write_text_atomic(json.dumps(result, indent=2, allow_nan=False) + "\n", path)

@@ -1,0 +1,87 @@
+"""Play a reference under the evaluation protocol and record every rollout: the arrays the metrics read.
+
+One ``ImitationEnv`` per gain scale, one copy per seed, terminations and reference state initialisation off, so
+every rollout plays the whole reference from the settled first pose. ``policy`` maps actor observations to actions;
+None is the open-loop baseline (zero correction: the PD tracks the reference alone).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..robots.mjcf import SimModel
+from ..sim.env import ImitationEnv
+from ..sim.reference import Reference
+from ..sim.task import TaskConfig
+from .protocol import EvalProtocol
+
+Policy = Callable[[np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Rollouts:
+    """Rollouts (R) over the reference's frames (T policy steps; step i tracks reference frame i), with the
+    physics substeps (S per step) where effort needs them."""
+
+    fps: float
+    physics_dt: float
+    joint_pos: np.ndarray  # (R, T, dof) rad
+    base_pos: np.ndarray  # (R, T, 3) m, world
+    base_quat: np.ndarray  # (R, T, 4) w x y z
+    base_vel: np.ndarray  # (R, T, 6) linear (base frame, m/s) and angular (rad/s) velocity
+    contacts: np.ndarray  # (R, T, 4) bool, feet on the floor
+    nonfoot: np.ndarray  # (R, T) bool, any non-foot part on the floor
+    feet_pos: np.ndarray  # (R, T, 4, 3) m, world
+    torque: np.ndarray  # (R, T * S, dof) N m, applied
+    torque_joint_vel: np.ndarray  # (R, T * S, dof) rad/s, the joint velocities the torques act at
+    rewards: dict[str, np.ndarray]  # name -> (R, T): the total ("reward") and each term
+
+    @property
+    def frames(self) -> int:
+        return self.joint_pos.shape[1]
+
+
+def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
+    """Every (gain scale, seed) rollout of ``policy`` on ``reference``, in that order."""
+    quiet = task.model_copy(update={
+        "terminations": task.terminations.model_copy(update={"nonfoot_contact": False, "orientation_error_rad": None}),
+        "reference_state_init": False,
+        "threads": protocol.threads,
+    })
+    groups = [_record_group(sim.with_gain_scale(scale), reference, quiet, protocol, policy) for scale in protocol.gain_scales]
+    fields = {key: np.concatenate([group[key] for group in groups]) for key in groups[0] if key != "rewards"}
+    rewards = {key: np.concatenate([group["rewards"][key] for group in groups]) for key in groups[0]["rewards"]}
+    return Rollouts(fps=reference.fps, physics_dt=float(sim.model.opt.timestep), rewards=rewards, **fields)
+
+
+def _record_group(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None) -> dict:
+    copies = len(protocol.seeds)
+    env = ImitationEnv(sim, reference, task, copies, seed=protocol.seeds[0])
+    joint_slots = np.arange(env.batch.qpos.start, env.batch.qpos.stop)[sim.qpos_index]
+    for copy, seed in enumerate(protocol.seeds):
+        env.states[copy, joint_slots] += np.random.default_rng(seed).normal(0.0, protocol.joint_noise_rad, sim.morphology.dof)
+    steps: dict[str, list] = {}
+    rewards: dict[str, list] = {}
+    try:
+        for _ in range(env.max_episode_length):
+            actions = np.zeros((copies, env.num_actions)) if policy is None else np.asarray(policy(env.observations()[0]))
+            reward, _, _, info = env.step(actions)
+            qpos = info["qpos"]
+            for key, value in (
+                ("joint_pos", qpos[:, sim.qpos_index]), ("base_pos", qpos[:, :3]), ("base_quat", qpos[:, 3:7]),
+                ("base_vel", info["base_velocity"]), ("contacts", info["contacts"]), ("nonfoot", info["nonfoot"]),
+                ("feet_pos", info["feet_pos"]), ("torque", info["torque"]), ("torque_joint_vel", info["substep_joint_vel"]),
+            ):
+                steps.setdefault(key, []).append(value)
+            for name, value in {"reward": reward, **info["terms"]}.items():
+                rewards.setdefault(name, []).append(value)
+    finally:
+        env.batch.close()
+    recorded = {key: np.stack(values, axis=1) for key, values in steps.items()}
+    for key in ("torque", "torque_joint_vel"):  # (R, T, S, dof) -> (R, T * S, dof)
+        recorded[key] = recorded[key].reshape(copies, -1, sim.morphology.dof)
+    recorded["rewards"] = {name: np.stack(values, axis=1) for name, values in rewards.items()}
+    return recorded

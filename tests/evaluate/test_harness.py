@@ -1,0 +1,93 @@
+"""The harness on the bundled sample: the open-loop baseline is deterministic, a trained run is scored with its
+training record, bad run directories are named, and ``xfer eval`` writes its JSON result."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from robomimic_xfer.cli import app
+from robomimic_xfer.errors import XferError
+from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
+from robomimic_xfer.evaluate.metrics import METRICS
+from robomimic_xfer.ingest import ingest
+from robomimic_xfer.retarget.pipeline import retarget_many
+from robomimic_xfer.sim.task import load_task
+from robomimic_xfer.store import MotionStore
+from robomimic_xfer.train.runner import TrainRequest, train
+from robomimic_xfer.yaml_config import ConfigError
+
+SHORT = load_protocol(seeds=[0], gain_scales=[1.0, 0.9])
+
+
+@pytest.fixture(scope="module")
+def solo8_motion(tmp_path_factory):
+    store = MotionStore(tmp_path_factory.mktemp("eval") / "store")
+    ingest(None, store)
+    raw = store.catalog(stage="raw")
+    (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
+    return store, motion.motion_id
+
+
+def test_open_loop_baseline_is_deterministic_and_complete(solo8_motion):
+    store, motion_id = solo8_motion
+    first = evaluate_open_loop(store, "solo8", motion_id, SHORT)
+    second = evaluate_open_loop(store, "solo8", motion_id, SHORT)
+    assert first == second
+    metrics = first["metrics"]
+    assert {metric.key for metric in METRICS} <= set(metrics)
+    assert first["subject"] == "open-loop" and first["protocol"]["gain_scales"] == [1.0, 0.9]
+    # the mask reference on Solo8 open loop: the paper's Fig. 3 failure, knees on the floor (REFERENCE.md section 7)
+    assert metrics["nonfoot_contact_fraction"] > 0.1 and metrics["nonfoot_contact_events"] >= 1
+    assert 0.5 < metrics["contact_match"] < 0.95 and metrics["falls"] == 0 and metrics["completed_fraction"] == 1.0
+    assert 0.0 < metrics["torque_rms_nm"] < metrics["torque_peak_nm"] <= 2.7 + 1e-9  # Solo8's torque limit
+    assert metrics["dtw_joint_rad"] <= metrics["joint_rmse_rad"] + 1e-9
+
+
+def test_gains_change_the_result(solo8_motion):
+    store, motion_id = solo8_motion
+    stiff = evaluate_open_loop(store, "solo8", motion_id, load_protocol(seeds=[0], gain_scales=[1.0]))
+    soft = evaluate_open_loop(store, "solo8", motion_id, load_protocol(seeds=[0], gain_scales=[0.5]))
+    assert soft["metrics"]["joint_rmse_rad"] > stiff["metrics"]["joint_rmse_rad"]
+
+
+def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    task = load_task()
+    task = task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8})})
+    run = tmp_path / "run"
+    train(TrainRequest("solo8", motion_id, task, run), store)
+    result = evaluate_run(run, store, SHORT)
+    assert result["subject"] == "policy" and result["run_dir"] == str(run)
+    assert result["training"]["iterations"] == 2 and result["training"]["env_steps"] == 2 * 8 * 4
+    assert result["training"]["wall_s"] > 0 and result["training"]["machine"]["threads"] == task.threads
+    protocol = tmp_path / "protocol.yaml"
+    protocol.write_text("seeds: [0]\njoint_noise_rad: 0.0\ngain_scales: [1.0]\nfall_height_fraction: 0.5\nfall_tilt_rad: 1.0\n")
+    runner = CliRunner()
+    outcome = runner.invoke(app, ["eval", str(run), "--protocol", str(protocol), "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output
+    written = json.loads((run / "eval.json").read_text())
+    assert written["protocol"]["joint_noise_rad"] == 0.0 and written["metrics"]["contact_match"] >= 0
+    baseline = tmp_path / "baseline.json"
+    outcome = runner.invoke(app, ["eval", "--baseline", "open-loop", "--robot", "solo8", "--motion", motion_id,
+                                  "--protocol", str(protocol), "--out", str(baseline), "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output
+    assert json.loads(baseline.read_text())["subject"] == "open-loop"
+
+
+def test_bad_runs_and_requests_are_named(solo8_motion, tmp_path):
+    store, _ = solo8_motion
+    with pytest.raises(XferError, match="not a run directory"):
+        evaluate_run(tmp_path, store, SHORT)
+    (tmp_path / "config.json").write_text('{"robot": "solo8"}')
+    with pytest.raises(XferError, match="config.json: missing robot_yaml, motion_id, task"):
+        evaluate_run(tmp_path, store, SHORT)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("seeds: []\njoint_noise_rad: 0.02\ngain_scales: [1.0]\nfall_height_fraction: 0.5\nfall_tilt_rad: 1.0\nextra: 1\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: seeds: .*\n.*bad.yaml: extra: unknown key"):
+        load_protocol(bad)
+    runner = CliRunner()
+    outcome = runner.invoke(app, ["eval", "--store", str(store.root)])
+    assert outcome.exit_code == 1 and "either RUN_DIR or --baseline" in str(outcome.exception)
