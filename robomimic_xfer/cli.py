@@ -253,6 +253,66 @@ def eval_(
     out.print(f"wrote {output}", highlight=False, soft_wrap=True)
 
 
+@app.command()
+def bench(
+    suite: Annotated[str, typer.Argument(help="A shipped suite (leaderboards/<name>.yaml) or a suite YAML path.", show_default=False)],
+    jobs: Annotated[Optional[int], typer.Option(min=1, help="Cells run at once (default: one per CPU core, each on the remaining threads).", show_default=False)] = None,
+    folder: Annotated[Optional[Path], typer.Option("--out", help="Bench folder: the suite's store and cells (default runs/bench/<suite>).", show_default=False)] = None,
+    executor: Annotated[str, typer.Option(help="local (a process pool) or ray.")] = "local",
+    address: Annotated[Optional[str], typer.Option(help="With --executor ray: the cluster address (default: start a local Ray).", show_default=False)] = None,
+    check: Annotated[bool, typer.Option("--check", help="Run nothing; exit 1 if the suite's tables are stale.")] = False,
+    render: Annotated[bool, typer.Option("--render", help="Run nothing; rewrite the Markdown table from the suite's JSON.")] = False,
+) -> None:
+    """Run a benchmark suite's grid (robots x motions x methods x seeds), skipping finished cells, and write
+    leaderboards/<suite>.md and .json."""
+    import json
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .bench.executors import EXECUTORS
+    from .bench.leaderboard import check_tables, render_markdown
+    from .bench.runner import BenchProgress, run_suite
+    from .bench.suite import load_suite
+    from .store.atomic import write_text_atomic
+
+    loaded = load_suite(suite)
+    if check:
+        problems = check_tables(loaded)
+        for problem in problems:
+            err.print(f"[red]stale:[/red] {problem}", highlight=False, soft_wrap=True)
+        if problems:
+            raise typer.Exit(1)
+        out.print(f"{loaded.markdown_path} and {loaded.json_path.name} are current", highlight=False, soft_wrap=True)
+        return
+    if render:
+        write_text_atomic(render_markdown(json.loads(loaded.json_path.read_text())), loaded.markdown_path)
+        out.print(f"wrote {loaded.markdown_path}", highlight=False, soft_wrap=True)
+        return
+    if executor not in EXECUTORS:
+        raise XferError(f"--executor {executor!r}: expected one of {', '.join(EXECUTORS)}")
+    folder = folder or Path("runs") / "bench" / loaded.name
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
+        job = bar.add_task(f"bench {loaded.name}", total=None)
+
+        def planned(total: int, done: int) -> None:
+            bar.update(job, total=total, completed=done)
+            err.print(f"{loaded.name}: {total} cells, {done} already done, running {total - done}", highlight=False)
+
+        def finished(cell: dict, result: dict) -> None:
+            bar.advance(job)
+            metrics = result["metrics"]
+            err.print(f"done {cell['key']}: non-foot {100 * metrics['nonfoot_contact_fraction']:.1f} %, contact match "
+                      f"{100 * metrics['contact_match']:.1f} %, joint RMSE {metrics['joint_rmse_rad']:.3f} rad", highlight=False)
+
+        def failed(cell: dict, exc: BaseException) -> None:
+            bar.advance(job)
+            err.print(f"[red]failed[/red] {cell['key']}: {exc}", highlight=False, soft_wrap=True)
+
+        run_suite(loaded, folder, jobs, executor, address, BenchProgress(planned, finished, failed))
+    out.print(f"wrote {loaded.markdown_path} and {loaded.json_path}", highlight=False, soft_wrap=True)
+
+
 robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)
 app.add_typer(robots_app, name="robots")
 RobotArgument = Annotated[str, typer.Argument(help="A shipped robot's name (see `xfer robots list`) or a robot YAML path.")]

@@ -253,11 +253,13 @@ def _compiled(morphology: Morphology):
     if xml_path.exists() and notes_path.exists():
         return mujoco.MjModel.from_xml_path(str(xml_path)), json.loads(notes_path.read_text())
     spec, notes = build_spec(morphology)
-    model = spec.compile()
+    spec.compile()
     folder.mkdir(parents=True, exist_ok=True)
     write_text_atomic(json.dumps(notes), notes_path)
     write_text_atomic(spec.to_xml(), xml_path)
-    return model, notes
+    # always the model read back from the XML: the XML rounds numbers, and a fresh build must simulate exactly
+    # like a cached one (bench cells in other processes read the cache)
+    return mujoco.MjModel.from_xml_path(str(xml_path)), notes
 
 
 def build_sim_model(morphology: Morphology) -> SimModel:

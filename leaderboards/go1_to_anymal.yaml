@@ -1,0 +1,17 @@
+# Go1 trot on the 12-DoF ANYmals: no joint is dropped, the legs are twice as long. docs/leaderboards.md documents every key.
+description: >
+  Go1 to ANYmal (B) and ANYmal C: the SayTap "trot forward slowly" episode of the bundled sample on both 12-DoF
+  ANYmals, retargeted by the paper's DoF mask (which keeps the Go1's base height, so the feet start below the floor)
+  and by our foot-trajectory IK, played open loop and tracked by residual PPO. One training seed per cell on a
+  fixed wall-clock budget.
+dataset: sample
+motions: [trot forward slowly]
+robots: [anymal, anymal_c]
+methods:
+  - {name: open loop (mask), retarget: mask, policy: open-loop}
+  - {name: open loop (ik), retarget: ik, policy: open-loop}
+  - {name: PPO (mask), retarget: mask, policy: ppo}
+  - {name: PPO (ik), retarget: ik, policy: ppo}
+seeds: [0]
+budget:
+  minutes: 10

@@ -1,0 +1,19 @@
+# The paper's transfer: Go1 gaits on the 8-DoF Solo8. docs/leaderboards.md documents every key.
+description: >
+  Go1 to Solo8, the paper's experiment (section IV): the SayTap trot forward, trot backward and bound forward
+  episodes of the bundled sample (the sample has no bound backward) on Solo8, retargeted by the paper's DoF mask
+  and by our foot-trajectory IK, played open loop and tracked by residual PPO policies (with and without the PCA
+  motion reward). One training seed per cell on a fixed wall-clock budget, so the numbers are for these 2-core
+  machines and a short budget, not the paper's 80M steps.
+dataset: sample
+motions: [trot forward slowly, trot backward slowly, bound forward slowly]
+robots: [solo8]
+methods:
+  - {name: open loop (mask), retarget: mask, policy: open-loop}
+  - {name: open loop (ik), retarget: ik, policy: open-loop}
+  - {name: PPO (mask), retarget: mask, policy: ppo}
+  - {name: PPO + PCA (mask), retarget: mask, policy: ppo, pca: true}
+  - {name: PPO (ik), retarget: ik, policy: ppo}
+seeds: [0]
+budget:
+  minutes: 6

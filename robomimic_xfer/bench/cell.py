@@ -1,0 +1,66 @@
+"""One cell of a suite as a plain, picklable job, and the function that runs it in a worker process (local pool or
+Ray): train when the method is PPO, evaluate under the protocol, write ``result.json`` into the cell's folder."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+from .. import __version__
+from .suite import Cell, LoadedSuite
+
+RESULT_FILE = "result.json"
+
+
+def cell_job(loaded: LoadedSuite, cell: Cell, motion_id: str, store: Path, out: Path, threads: int) -> dict:
+    """Everything a worker needs to run ``cell``; ``digest`` identifies what its result depends on."""
+    suite, task = loaded.suite, loaded.task_path
+    spec = {
+        "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": motion_id,
+        "method": cell.method.model_dump(), "seed": cell.seed, "budget": suite.budget.model_dump(),
+        "task": None if task is None else str(task), "task_text": None if task is None else task.read_text(),
+        "protocol": suite.protocol,
+        "toolkit_version": __version__,
+    }
+    digest = hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
+    return spec | {"digest": digest, "store": str(store), "folder": str(out / "cells" / cell.key), "threads": threads}
+
+
+def finished_result(job: dict) -> dict | None:
+    """The stored result of ``job`` when it ran to the end with this same specification, else None."""
+    path = Path(job["folder"]) / RESULT_FILE
+    try:
+        result = json.loads(path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return None
+    return result if result.get("cell", {}).get("digest") == job["digest"] else None
+
+
+def run_cell(job: dict) -> dict:
+    """Train (PPO methods) and evaluate one cell; the result is also written to the cell's ``result.json``."""
+    import torch
+
+    from ..evaluate import evaluate_open_loop, evaluate_run, load_protocol, write_result
+    from ..sim.task import load_task
+    from ..store import MotionStore
+    from ..train.runner import TrainRequest, train
+
+    torch.set_num_threads(job["threads"])
+    store, folder, method, budget = MotionStore(Path(job["store"])), Path(job["folder"]), job["method"], job["budget"]
+    protocol = load_protocol(**(job["protocol"] | {"threads": job["threads"]}))
+    task = load_task(job["task"])
+    ppo = task.ppo.model_copy(update={"iterations": budget["iterations"] or 10**9, **({"envs": budget["envs"]} if budget["envs"] else {})})
+    task = task.model_copy(update={"ppo": ppo, "threads": job["threads"], "pca": task.pca.model_copy(update={"enabled": method["pca"]})})
+    if method["policy"] == "open-loop":
+        result = evaluate_open_loop(store, job["robot"], job["motion_id"], protocol, task)
+    else:
+        run = folder / "run"
+        shutil.rmtree(run, ignore_errors=True)  # an interrupted cell starts again from scratch
+        budget_s = None if budget["minutes"] is None else 60.0 * budget["minutes"]
+        train(TrainRequest(job["robot"], job["motion_id"], task, run, seed=job["seed"], budget_s=budget_s), store)
+        result = evaluate_run(run, store, protocol)
+    result["cell"] = {key: job[key] for key in ("suite", "key", "robot", "motion", "method", "seed", "digest")}
+    write_result(result, folder / RESULT_FILE)
+    return result

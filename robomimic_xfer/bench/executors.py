@@ -1,0 +1,67 @@
+"""Where cells run: a local pool of processes (the default) or a Ray cluster (``pip install 'robomimic-xfer[ray]'``).
+
+Both call ``on_result(job, result)`` as each cell finishes and ``on_error(job, exception)`` when one fails; the
+other cells go on. With Ray, every node needs robomimic-xfer installed and the bench folder (store and cells) on a
+file system all of them see.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from typing import Callable
+
+from ..errors import XferError
+from .cell import run_cell
+
+OnResult = Callable[[dict, dict], None]
+OnError = Callable[[dict, BaseException], None]
+EXECUTORS = ("local", "ray")
+
+
+def run_local(jobs: list[dict], workers: int, on_result: OnResult, on_error: OnError) -> None:
+    """``workers`` processes (spawned, so each has its own MuJoCo and torch threads); one worker runs in-process."""
+    if workers == 1:
+        for job in jobs:
+            try:
+                on_result(job, run_cell(job))
+            except Exception as exc:  # noqa: BLE001 - a failed cell is reported, the others still run
+                on_error(job, exc)
+        return
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(run_cell, job): job for job in jobs}
+        try:
+            for future in as_completed(futures):
+                exc = future.exception()
+                if exc is None:
+                    on_result(futures[future], future.result())
+                else:
+                    on_error(futures[future], exc)
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+
+
+def run_ray(jobs: list[dict], address: str | None, on_result: OnResult, on_error: OnError, local_cpus: int) -> None:
+    """Each cell a Ray task asking for as many CPUs as it runs threads; ``address`` None starts a local Ray."""
+    try:
+        import ray
+    except ImportError:
+        raise XferError("--executor ray needs Ray: pip install 'robomimic-xfer[ray]'") from None
+    started = not ray.is_initialized()
+    if started:
+        options = {"address": address} if address else {"num_cpus": local_cpus}
+        ray.init(include_dashboard=False, log_to_driver=False, **options)
+    try:
+        remote = ray.remote(run_cell)
+        pending = {remote.options(num_cpus=job["threads"]).remote(job): job for job in jobs}
+        while pending:
+            (ready,), _ = ray.wait(list(pending), num_returns=1)
+            job = pending.pop(ready)
+            try:
+                on_result(job, ray.get(ready))
+            except ray.exceptions.RayTaskError as exc:
+                on_error(job, exc.cause if exc.cause is not None else exc)
+    finally:
+        if started:
+            ray.shutdown()

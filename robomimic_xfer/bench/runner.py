@@ -1,0 +1,89 @@
+"""``xfer bench``: prepare a suite's references, run its cells (skipping those already done), write its tables.
+
+The bench folder (default ``runs/bench/<suite>``) holds the suite's own motion store (``store/``) and one folder
+per cell (``cells/<robot>/<motion>/<method>[-seed<k>]/``: ``result.json`` and, for trained methods, the run).
+A cell whose ``result.json`` matches its current specification is done; any other cell runs again from scratch,
+so an interrupted bench resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..errors import XferError
+from ..ingest import ingest
+from ..retarget.pipeline import retarget_many
+from ..store import MotionStore
+from ..yaml_config import ConfigError
+from .cell import cell_job, finished_result
+from .executors import run_local, run_ray
+from .leaderboard import leaderboard_document, write_tables
+from .suite import LoadedSuite, cells
+
+
+@dataclass
+class BenchProgress:
+    """Callbacks of a bench run: ``planned(total, done)``, then ``finished(job, result)`` or ``failed(job, exc)``."""
+
+    planned: Callable[[int, int], None] = lambda total, done: None
+    finished: Callable[[dict, dict], None] = lambda job, result: None
+    failed: Callable[[dict, BaseException], None] = lambda job, exc: None
+    errors: list[str] = field(default_factory=list)
+
+
+def prepare_references(loaded: LoadedSuite, store: MotionStore) -> dict[tuple[str, str, str], str]:
+    """Ingest the suite's dataset and retarget each motion for each robot and method: (robot, retarget, label) -> id."""
+    suite = loaded.suite
+    ingest(None if suite.dataset == "sample" else suite.dataset, store)
+    raw = store.catalog(stage="raw")
+    ids = {}
+    for index, label in enumerate(suite.motions):
+        match = raw[raw["label"] == label]
+        if match.empty:
+            raise ConfigError(f"{loaded.path}: motions.{index}: no raw motion labelled {label!r} in {suite.dataset}; "
+                              f"labels there: {', '.join(sorted(set(raw['label'])))}")
+        ids[label] = match["motion_id"].iloc[0]
+    references = {}
+    for robot in suite.robots:
+        for retarget in dict.fromkeys(method.retarget for method in suite.methods):
+            motions = retarget_many(store, robot, retarget, list(ids.values()))
+            for label, motion in zip(ids, motions):
+                references[(robot, retarget, label)] = motion.motion_id
+    return references
+
+
+def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, executor: str = "local",
+              address: str | None = None, progress: BenchProgress | None = None) -> dict:
+    """Run every cell not yet done and write the suite's tables; returns the leaderboard document."""
+    progress = progress or BenchProgress()
+    cpus = os.cpu_count() or 1
+    workers = workers or cpus
+    threads = max(1, cpus // workers)
+    store = MotionStore(out / "store")
+    references = prepare_references(loaded, store)
+    jobs = [cell_job(loaded, cell, references[(cell.robot, cell.method.retarget, cell.motion)], store.root, out, threads)
+            for cell in cells(loaded.suite)]
+    results = {job["key"]: finished_result(job) for job in jobs}
+    todo = [job for job in jobs if results[job["key"]] is None]
+    progress.planned(len(jobs), len(jobs) - len(todo))
+
+    def finished(job: dict, result: dict) -> None:
+        results[job["key"]] = result
+        progress.finished(job, result)
+
+    def failed(job: dict, exc: BaseException) -> None:
+        progress.errors.append(f"{job['key']}: {exc}")
+        progress.failed(job, exc)
+
+    if executor == "ray":
+        run_ray(todo, address, finished, failed, local_cpus=workers * threads)
+    else:
+        run_local(todo, min(workers, max(1, len(todo))), finished, failed)
+    if progress.errors:
+        raise XferError("cells failed (the others are kept; rerun to retry):\n" + "\n".join(progress.errors))
+    document = leaderboard_document(loaded, list(results.values()))
+    write_tables(loaded, document)
+    return document

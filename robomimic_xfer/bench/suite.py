@@ -1,0 +1,147 @@
+"""Benchmark suites: a YAML file in ``leaderboards/`` validated by this schema (keys documented in
+docs/leaderboards.md), and the grid of cells it expands to: robot x motion x method x seed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from ..yaml_config import ConfigError, load_yaml_model
+
+LEADERBOARDS_DIR = Path(__file__).resolve().parents[2] / "leaderboards"
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Method(_Strict):
+    name: str = Field(min_length=1)  # row label in the tables
+    retarget: Literal["mask", "ik"]  # how the Go1 reference becomes the target's
+    policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
+    pca: bool = False  # with ppo: add the PCA motion reward
+
+
+class Budget(_Strict):
+    minutes: float | None = Field(default=None, gt=0)  # wall-clock training time per trained cell
+    iterations: int | None = Field(default=None, gt=0)  # PPO iterations per trained cell
+    envs: int | None = Field(default=None, gt=0)  # parallel robot copies (default: the task's)
+
+    @model_validator(mode="after")
+    def _bounded(self) -> "Budget":
+        if self.minutes is None and self.iterations is None:
+            raise ValueError("give minutes, iterations or both: training stops at whichever comes first")
+        return self
+
+
+class Suite(_Strict):
+    description: str
+    dataset: str = "sample"  # what `xfer ingest` reads: "sample" (the bundled SayTap excerpt) or a location
+    motions: list[str] = Field(min_length=1)  # raw motions by label (the episode's language instruction)
+    robots: list[str] = Field(min_length=1)  # target robots: shipped names or robot YAML paths
+    methods: list[Method] = Field(min_length=1)
+    seeds: list[int] = Field(default=[0], min_length=1)  # training seeds; open-loop cells run once
+    budget: Budget
+    task: str | None = None  # task YAML, relative to the suite file (default: the shipped task)
+    protocol: dict = {}  # overrides of the evaluation protocol's keys (docs/metrics.md)
+
+    @field_validator("protocol")
+    @classmethod
+    def _known_protocol_keys(cls, value: dict) -> dict:
+        from ..evaluate.protocol import load_protocol
+
+        try:
+            load_protocol(**value)
+        except ValidationError as exc:
+            raise ValueError("; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())) from None
+        return value
+
+    @model_validator(mode="after")
+    def _unique_names(self) -> "Suite":
+        names = [method.name for method in self.methods]
+        if len(set(names)) != len(names) or len({slug(name) for name in names}) != len(names):
+            raise ValueError(f"method names must be distinct (also as folder names): {names}")
+        return self
+
+
+@dataclass(frozen=True)
+class LoadedSuite:
+    name: str
+    path: Path
+    suite: Suite
+
+    @property
+    def digest(self) -> str:
+        """A hash of the suite's content: tables made from another content are stale."""
+        return hashlib.sha256(json.dumps(self.suite.model_dump(), sort_keys=True).encode()).hexdigest()[:16]
+
+    @property
+    def task_path(self) -> Path | None:
+        return None if self.suite.task is None else (self.path.parent / self.suite.task).resolve()
+
+    @property
+    def markdown_path(self) -> Path:
+        return self.path.with_suffix(".md")
+
+    @property
+    def json_path(self) -> Path:
+        return self.path.with_suffix(".json")
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One evaluation of the grid; ``seed`` is None for open-loop methods."""
+
+    robot: str
+    motion: str  # label
+    method: Method
+    seed: int | None
+
+    @property
+    def key(self) -> str:
+        seed = "" if self.seed is None else f"-seed{self.seed}"
+        return f"{slug(self.robot)}/{slug(self.motion)}/{slug(self.method.name)}{seed}"
+
+
+def slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "-", Path(text).stem.lower() if text.endswith(".yaml") else text.lower()).strip("-")
+
+
+def list_suites() -> list[str]:
+    return sorted(path.stem for path in LEADERBOARDS_DIR.glob("*.yaml"))
+
+
+def load_suite(name_or_path: str | Path) -> LoadedSuite:
+    """A shipped suite by name (``leaderboards/<name>.yaml``) or a suite YAML by path."""
+    path = Path(name_or_path)
+    if path.suffix not in (".yaml", ".yml"):
+        path = LEADERBOARDS_DIR / f"{name_or_path}.yaml"
+        if not path.is_file():
+            raise ConfigError(f"no suite {name_or_path!r}: shipped suites are {', '.join(list_suites())} (or give a YAML path)")
+    loaded = LoadedSuite(path.stem, path, load_yaml_model(path, Suite))
+    if loaded.task_path is not None:
+        from ..sim.task import load_task
+
+        try:
+            load_task(loaded.task_path)
+        except ConfigError as exc:
+            raise ConfigError(f"{path}: task: {exc}") from exc
+    return loaded
+
+
+def cells(suite: Suite) -> list[Cell]:
+    """The grid, robots outermost: every robot x motion x method, trained methods once per seed."""
+    return [
+        Cell(robot, motion, method, seed)
+        for robot in suite.robots
+        for motion in suite.motions
+        for method in suite.methods
+        for seed in ([None] if method.policy == "open-loop" else suite.seeds)
+    ]

@@ -1,0 +1,78 @@
+"""The tiny smoke suite end to end: local pool, resume after an interruption, a local Ray, and the CLI."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from robomimic_xfer.bench.cell import RESULT_FILE
+from robomimic_xfer.bench.leaderboard import check_tables
+from robomimic_xfer.bench.runner import BenchProgress, run_suite
+from robomimic_xfer.cli import app
+from robomimic_xfer.errors import XferError
+from robomimic_xfer.sim.task import DEFAULT_TASK
+from robomimic_xfer.yaml_config import ConfigError
+from tests.bench.conftest import write_suite
+
+
+def counting_progress() -> tuple[BenchProgress, dict]:
+    seen = {"planned": None, "finished": []}
+    progress = BenchProgress(planned=lambda total, done: seen.update(planned=(total, done)),
+                             finished=lambda job, result: seen["finished"].append(job["key"]))
+    return progress, seen
+
+
+def test_local_pool_end_to_end_then_resume(tiny_suite, tmp_path):
+    out = tmp_path / "bench"
+    progress, seen = counting_progress()
+    document = run_suite(tiny_suite, out, workers=2, progress=progress)
+    assert seen["planned"] == (4, 0) and len(seen["finished"]) == 4
+    assert [entry["method"] for entry in document["cells"]] == [m.name for m in tiny_suite.suite.methods]
+    assert check_tables(tiny_suite) == []
+    trained = [entry for entry in document["cells"] if entry["policy"] == "ppo"]
+    assert all(entry["training"]["iterations"] == 2 and entry["training"]["env_steps"] == 2 * 24 * 4 for entry in trained)
+    assert (out / "cells" / trained[0]["key"] / "run" / "policy.pt").is_file()
+    # an interrupted run: one cell never finished, another left a half-written result
+    (out / "cells" / trained[0]["key"] / RESULT_FILE).unlink()
+    (out / "cells" / document["cells"][0]["key"] / RESULT_FILE).write_text('{"cell": ')
+    progress, seen = counting_progress()
+    again = run_suite(tiny_suite, out, workers=1, progress=progress)
+    assert seen["planned"] == (4, 2) and sorted(seen["finished"]) == sorted([trained[0]["key"], document["cells"][0]["key"]])
+    assert again["cells"][0]["metrics"] == document["cells"][0]["metrics"]  # open loop is deterministic
+    # a changed suite invalidates its cells
+    progress, seen = counting_progress()
+    run_suite(write_suite(tmp_path, seeds=[1], methods=tiny_suite.suite.model_dump()["methods"][:1] + [
+        {"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"}]), out, workers=1, progress=progress)
+    assert seen["planned"] == (2, 1)  # the open-loop cell is the same; the PPO cell has another seed
+
+
+def test_local_ray_end_to_end(tmp_path):
+    pytest.importorskip("ray")
+    loaded = write_suite(tmp_path, methods=[{"name": "open loop (mask)", "retarget": "mask", "policy": "open-loop"},
+                                            {"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"}])
+    runner = CliRunner()
+    outcome = runner.invoke(app, ["bench", str(loaded.path), "--executor", "ray", "--jobs", "2", "--out", str(tmp_path / "bench")])
+    assert outcome.exit_code == 0, outcome.output
+    document = json.loads(loaded.json_path.read_text())
+    assert [entry["method"] for entry in document["cells"]] == ["open loop (mask)", "PPO (mask)"]
+    assert document["cells"][1]["training"]["iterations"] == 2 and check_tables(loaded) == []
+
+
+def test_failures_and_bad_requests_are_reported(tmp_path):
+    with pytest.raises(ConfigError, match=r"tiny.yaml: motions.0: no raw motion labelled 'moonwalk' .*labels there: bound forward slowly"):
+        run_suite(write_suite(tmp_path, motions=["moonwalk"]), tmp_path / "bench")
+    with pytest.raises(ConfigError, match=r"tiny.yaml: task: .*missing-task.yaml: cannot read"):
+        write_suite(tmp_path, task="missing-task.yaml")
+    task = yaml.safe_load(DEFAULT_TASK.read_text())
+    task["ppo"]["activation"] = "sparkle"  # valid YAML, fails when the PPO cells build their networks
+    (tmp_path / "task.yaml").write_text(yaml.safe_dump(task))
+    broken = write_suite(tmp_path, task="task.yaml")
+    progress, seen = counting_progress()
+    with pytest.raises(XferError, match=r"cells failed .*\n.*ppo-mask-seed0: "):
+        run_suite(broken, tmp_path / "bench", workers=1, progress=progress)
+    assert len(seen["finished"]) == 2 and not broken.json_path.exists()  # the open-loop cells ran and are kept
+    outcome = CliRunner().invoke(app, ["bench", str(broken.path), "--executor", "slurm"])
+    assert outcome.exit_code == 1 and "expected one of local, ray" in str(outcome.exception)

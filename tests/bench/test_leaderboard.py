@@ -1,0 +1,83 @@
+"""Leaderboard tables from constructed results: grid order, means, best in bold, and ``--check``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from robomimic_xfer.bench.leaderboard import check_tables, leaderboard_document, render_markdown, write_tables
+from robomimic_xfer.bench.suite import cells
+from robomimic_xfer.cli import app
+from robomimic_xfer.evaluate.metrics import METRICS
+
+from tests.bench.conftest import write_suite
+
+
+def fake_results(loaded, nonfoot: dict[str, float]) -> list[dict]:
+    """One result per cell; every metric 0.5 except non-foot contact, set per method name."""
+    results = []
+    for cell in cells(loaded.suite):
+        metrics = {metric.key: 0.5 for metric in METRICS} | {"nonfoot_contact_fraction": nonfoot[cell.method.name]}
+        training = None if cell.method.policy == "open-loop" else {"wall_s": 120.0, "iterations": 10, "env_steps": 7680,
+                                                                   "machine": {"platform": "Linux", "processor": "x86_64", "threads": 1}}
+        results.append({
+            "robot": cell.robot, "motion_id": f"id-{cell.method.retarget}", "metrics": metrics, "training": training,
+            "protocol": {"seeds": [0], "gain_scales": [1.0], "joint_noise_rad": 0.02, "threads": 1},
+            "cell": {"key": cell.key, "motion": cell.motion, "method": cell.method.model_dump(), "seed": cell.seed},
+        })
+    return results
+
+
+NONFOOT = {"open loop (mask)": 0.2, "open loop (ik)": 0.18, "PPO (mask)": 0.0, "PPO + PCA (mask)": 0.004}
+
+
+def test_table_rows_are_methods_and_the_best_is_bold(tiny_suite):
+    document = leaderboard_document(tiny_suite, list(reversed(fake_results(tiny_suite, NONFOOT))))
+    assert [entry["method"] for entry in document["cells"]] == list(NONFOOT)  # grid order, whatever came first
+    markdown = render_markdown(document)
+    rows = {line.split(" | ")[0].lstrip("| "): line for line in markdown.splitlines() if line.startswith("| ") and "---" not in line}
+    assert set(rows) == {"method", *NONFOOT}
+    assert "| **0.0** |" in rows["PPO (mask)"] and "| 0.4 |" in rows["PPO + PCA (mask)"]
+    assert "| 20.0 |" in rows["open loop (mask)"]
+    # forward speed has no better direction: never bold; tied columns are bold in every row
+    assert rows["PPO (mask)"].endswith("| 0.500 | 2.0 | 7,680 |") and rows["open loop (ik)"].endswith("| 0.500 | - | - |")
+    assert all("| **0.500** |" in rows[method] for method in NONFOOT)
+    assert "1 thread(s) per cell" in markdown
+
+
+def test_several_motions_get_a_mean_table(tmp_path):
+    loaded = write_suite(tmp_path, motions=["trot forward slowly", "bound forward slowly"])
+    results = fake_results(loaded, NONFOOT)
+    for result in results:
+        if result["cell"]["motion"] == "bound forward slowly":
+            result["metrics"]["nonfoot_contact_fraction"] += 0.1
+    markdown = render_markdown(leaderboard_document(loaded, results))
+    assert "Mean over the 2 motions." in markdown and "### bound forward slowly" in markdown
+    mean_table = markdown.split("Mean over the 2 motions.")[1].split("###")[0]
+    assert "| open loop (mask) | 25.0 |" in mean_table  # (20 + 30) / 2
+
+
+def test_missing_cells_are_refused(tiny_suite):
+    with pytest.raises(ValueError, match="no result for cells solo8/trot-forward-slowly/ppo-mask-seed0"):
+        leaderboard_document(tiny_suite, [r for r in fake_results(tiny_suite, NONFOOT) if r["cell"]["method"]["name"] != "PPO (mask)"])
+
+
+def test_check_catches_a_stale_table_and_a_changed_suite(tmp_path):
+    loaded = write_suite(tmp_path)
+    assert "missing" in check_tables(loaded)[0]
+    write_tables(loaded, leaderboard_document(loaded, fake_results(loaded, NONFOOT)))
+    assert check_tables(loaded) == []
+    runner = CliRunner()
+    assert runner.invoke(app, ["bench", str(loaded.path), "--check"]).exit_code == 0
+    document = json.loads(loaded.json_path.read_text())
+    document["cells"][2]["metrics"]["contact_match"] = 0.99  # the JSON changed, the Markdown did not
+    loaded.json_path.write_text(json.dumps(document))
+    (problem,) = check_tables(loaded)
+    assert "tiny.md: stale against tiny.json" in problem
+    assert runner.invoke(app, ["bench", str(loaded.path), "--check"]).exit_code == 1
+    assert runner.invoke(app, ["bench", str(loaded.path), "--render"]).exit_code == 0
+    assert check_tables(loaded) == [] and "| **99.0** |" in loaded.markdown_path.read_text()
+    changed = write_suite(tmp_path, seeds=[3])
+    assert any("made from another version" in problem for problem in check_tables(changed))

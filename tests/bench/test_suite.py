@@ -1,0 +1,52 @@
+"""Suite YAMLs: the shipped ones load, the grid they expand to, and errors that name the file and key."""
+
+from __future__ import annotations
+
+import pytest
+
+from robomimic_xfer.bench.suite import cells, list_suites, load_suite
+from robomimic_xfer.yaml_config import ConfigError
+
+from tests.bench.conftest import write_suite
+
+
+def test_shipped_suites_load_and_expand():
+    assert {"smoke", "go1_to_solo8", "go1_to_anymal"} <= set(list_suites())
+    solo8 = load_suite("go1_to_solo8")
+    grid = cells(solo8.suite)
+    trained = [cell for cell in grid if cell.method.policy == "ppo"]
+    motions, methods, seeds = len(solo8.suite.motions), len(solo8.suite.methods), len(solo8.suite.seeds)
+    open_loop = sum(method.policy == "open-loop" for method in solo8.suite.methods)
+    assert len(grid) == motions * (open_loop + (methods - open_loop) * seeds)
+    assert all(cell.seed is None for cell in grid if cell.method.policy == "open-loop")
+    assert len({cell.key for cell in grid}) == len(grid) and trained
+    assert {robot for robot in load_suite("go1_to_anymal").suite.robots} == {"anymal", "anymal_c"}
+
+
+def test_cell_keys_are_folder_names():
+    (cell, *_) = cells(load_suite("smoke").suite)
+    assert cell.key == "solo8/trot-forward-slowly/open-loop-mask"
+
+
+def test_digest_follows_the_content(tmp_path):
+    first = write_suite(tmp_path)
+    assert write_suite(tmp_path).digest == first.digest
+    assert write_suite(tmp_path, seeds=[0, 1]).digest != first.digest
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"budget": {"envs": 4}}, r"tiny.yaml: budget: .*give minutes, iterations or both"),
+    ({"methods": [{"name": "a", "retarget": "warp", "policy": "ppo"}]}, r"tiny.yaml: methods.0.retarget: "),
+    ({"methods": [{"name": "a", "retarget": "ik", "policy": "ppo"}, {"name": "A", "retarget": "mask", "policy": "ppo"}]},
+     "method names must be distinct"),
+    ({"protocol": {"seed": [1]}}, r"tiny.yaml: protocol: .*seed: Extra inputs"),
+    ({"colour": "red"}, "tiny.yaml: colour: unknown key"),
+])
+def test_bad_suites_are_named(tmp_path, changes, message):
+    with pytest.raises(ConfigError, match=message):
+        write_suite(tmp_path, **changes)
+
+
+def test_unknown_suite_lists_the_shipped_ones():
+    with pytest.raises(ConfigError, match="no suite 'nope': shipped suites are .*smoke"):
+        load_suite("nope")
