@@ -7,7 +7,7 @@ STORE ?= xfer-store
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup demo test bench bench-train sample clean
+.PHONY: setup demo test bench bench-train leaderboards sample clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,8 @@ demo: $(STAMP)
 	$(BIN)/xfer retarget --robot solo8 --method ik --store $(STORE)
 	$(BIN)/xfer motions --store $(STORE)
 	$(BIN)/xfer train --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --preset quick --store $(STORE) --run-dir runs/demo-solo8
+	$(BIN)/xfer eval --baseline open-loop --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --store $(STORE)
+	$(BIN)/xfer eval runs/demo-solo8 --store $(STORE)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
@@ -39,6 +41,10 @@ bench: $(STAMP)
 
 bench-train: $(STAMP)
 	$(BIN)/python benchmarks/train_solo8.py --minutes 15
+
+leaderboards: $(STAMP)
+	$(BIN)/xfer bench smoke
+	$(BIN)/xfer bench go1_to_solo8
 
 sample: $(STAMP)
 	$(BIN)/python datasets/build_saytap_sample.py

@@ -73,3 +73,21 @@ def test_every_task_key_is_in_the_train_doc():
         sub = getattr(field.annotation, "model_fields", None)
         keys += [f"{name}.{key}" for key in sub] if sub else [name]
     assert not [key for key in keys if f"| `{key}` |" not in text]
+
+
+def test_every_protocol_key_and_metric_is_in_the_metrics_doc():
+    from robomimic_xfer.evaluate.metrics import METRICS
+    from robomimic_xfer.evaluate.protocol import EvalProtocol
+
+    text = (DOCS / "metrics.md").read_text()
+    keys = [*EvalProtocol.model_fields, *(metric.key for metric in METRICS)]
+    assert not [key for key in keys if f"| `{key}` |" not in text]
+
+
+def test_every_suite_key_is_in_the_leaderboards_doc():
+    from robomimic_xfer.bench.suite import Budget, Method, Suite, list_suites
+
+    text = (DOCS / "leaderboards.md").read_text()
+    keys = [*Suite.model_fields, *(f"methods[].{key}" for key in Method.model_fields), *(f"budget.{key}" for key in Budget.model_fields)]
+    assert not [key for key in keys if f"| `{key}` |" not in text]
+    assert not [suite for suite in list_suites() if f"| `{suite}` |" not in text]

@@ -19,7 +19,8 @@ def cell_job(loaded: LoadedSuite, cell: Cell, motion_id: str, store: Path, out: 
     suite, task = loaded.suite, loaded.task_path
     spec = {
         "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": motion_id,
-        "method": cell.method.model_dump(), "seed": cell.seed, "budget": suite.budget.model_dump(),
+        "method": cell.method.model_dump(), "seed": cell.seed,
+        "budget": suite.budget.model_dump() if cell.method.policy == "ppo" else None,  # open loop trains nothing
         "task": None if task is None else str(task), "task_text": None if task is None else task.read_text(),
         "protocol": suite.protocol,
         "toolkit_version": __version__,
@@ -50,12 +51,12 @@ def run_cell(job: dict) -> dict:
     torch.set_num_threads(job["threads"])
     store, folder, method, budget = MotionStore(Path(job["store"])), Path(job["folder"]), job["method"], job["budget"]
     protocol = load_protocol(**(job["protocol"] | {"threads": job["threads"]}))
-    task = load_task(job["task"])
-    ppo = task.ppo.model_copy(update={"iterations": budget["iterations"] or 10**9, **({"envs": budget["envs"]} if budget["envs"] else {})})
-    task = task.model_copy(update={"ppo": ppo, "threads": job["threads"], "pca": task.pca.model_copy(update={"enabled": method["pca"]})})
+    task = load_task(job["task"]).model_copy(update={"threads": job["threads"]})
     if method["policy"] == "open-loop":
         result = evaluate_open_loop(store, job["robot"], job["motion_id"], protocol, task)
     else:
+        ppo = task.ppo.model_copy(update={"iterations": budget["iterations"] or 10**9, **({"envs": budget["envs"]} if budget["envs"] else {})})
+        task = task.model_copy(update={"ppo": ppo, "pca": task.pca.model_copy(update={"enabled": method["pca"]})})
         run = folder / "run"
         shutil.rmtree(run, ignore_errors=True)  # an interrupted cell starts again from scratch
         budget_s = None if budget["minutes"] is None else 60.0 * budget["minutes"]

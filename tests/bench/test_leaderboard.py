@@ -81,3 +81,12 @@ def test_check_catches_a_stale_table_and_a_changed_suite(tmp_path):
     assert check_tables(loaded) == [] and "| **99.0** |" in loaded.markdown_path.read_text()
     changed = write_suite(tmp_path, seeds=[3])
     assert any("made from another version" in problem for problem in check_tables(changed))
+
+
+def test_committed_tables_are_current():
+    """Every shipped suite with committed tables: the Markdown is what its JSON renders to, for this suite YAML."""
+    from robomimic_xfer.bench.suite import list_suites, load_suite
+
+    committed = [load_suite(name) for name in list_suites() if load_suite(name).json_path.is_file()]
+    assert committed, "no committed leaderboard tables"
+    assert [problem for loaded in committed for problem in check_tables(loaded)] == []
