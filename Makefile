@@ -29,6 +29,7 @@ demo: $(STAMP)
 	$(BIN)/xfer train --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --preset quick --store $(STORE) --run-dir runs/demo-solo8
 	$(BIN)/xfer eval --baseline open-loop --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --store $(STORE)
 	$(BIN)/xfer eval runs/demo-solo8 --store $(STORE)
+	$(BIN)/xfer view runs/demo-solo8 --store $(STORE)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
@@ -38,6 +39,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/retarget.py
 	$(BIN)/python benchmarks/retarget.py --robot anymal_c
 	$(BIN)/python benchmarks/env_throughput.py
+	$(BIN)/python benchmarks/recording.py
 
 bench-train: $(STAMP)
 	$(BIN)/python benchmarks/train_solo8.py --minutes 15

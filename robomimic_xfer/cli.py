@@ -169,6 +169,7 @@ def train(
     pca: Annotated[bool, typer.Option("--pca", help="Add the PCA motion reward.")] = False,
     resume: Annotated[Optional[Path], typer.Option(help="Run directory or checkpoint to continue from.", show_default=False)] = None,
     run_dir: Annotated[Optional[Path], typer.Option(help="Where to write the run (default runs/<robot>-<motion>-<time>).", show_default=False)] = None,
+    record: Annotated[bool, typer.Option("--record/--no-record", help="Log the training curves live to RUN_DIR/training.rrd (Rerun).")] = True,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Train a residual imitation policy with PPO on a retargeted motion; checkpoints, metrics and policy.pt in a run directory."""
@@ -191,7 +192,7 @@ def train(
     target = load_morphology(robot).robot
     motion = _retargeted(motion_store, robot, motion, method)
     folder = run_dir or Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}"
-    request = TrainRequest(robot, motion, config, folder, seed, resume, None if minutes is None else 60 * minutes)
+    request = TrainRequest(robot, motion, config, folder, seed, resume, None if minutes is None else 60 * minutes, record)
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
@@ -311,6 +312,34 @@ def bench(
 
         run_suite(loaded, folder, jobs, executor, address, BenchProgress(planned, finished, failed))
     out.print(f"wrote {loaded.markdown_path} and {loaded.json_path}", highlight=False, soft_wrap=True)
+
+
+@app.command()
+def view(
+    motion_id_or_run_dir: Annotated[str, typer.Argument(metavar="MOTION_ID_OR_RUN_DIR", help="A retargeted motion id, or a run directory of `xfer train`.", show_default=False)],
+    save: Annotated[Optional[Path], typer.Option(help="Write the recording here and do not open a viewer.", show_default=False)] = None,
+    serve_web: Annotated[bool, typer.Option("--serve-web", help="Serve the recording to a browser (blocks until Ctrl-C).")] = False,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """Record source, retargeted reference and simulated robot side by side (Rerun .rrd) and open the viewer when a
+    display is available; otherwise print how to open the recording."""
+    from .viz.recording import record_motion, record_run
+    from .viz.viewer import display_available, how_to_open, open_viewer, serve_web as serve
+
+    motion_store = MotionStore(store)
+    target = motion_id_or_run_dir
+    with err.status(f"recording {target}"):
+        if Path(target).is_dir():
+            path = record_run(motion_store, Path(target), save or Path(target) / "view.rrd")
+        else:
+            path = record_motion(motion_store, target, save or Path("runs") / "view" / f"{motion_store.row(target)['motion_id']}.rrd")
+    out.print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)", highlight=False, soft_wrap=True)
+    if serve_web:
+        raise typer.Exit(serve(path))
+    if save is None and display_available() and open_viewer(path):
+        out.print("opened the Rerun viewer", highlight=False)
+        return
+    out.print(how_to_open(path), highlight=False, soft_wrap=True)
 
 
 robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)

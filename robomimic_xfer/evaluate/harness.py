@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import platform
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,26 +22,42 @@ from ..store import MotionStore
 from ..store.atomic import write_text_atomic
 from .metrics import compute_metrics
 from .protocol import EvalProtocol
-from .recording import Policy, record_rollouts
+from .recording import Policy, Rollouts, record_rollouts
 
 RESULT_SCHEMA_VERSION = 1
 
 
+@dataclass(frozen=True)
+class RunSubject:
+    """What a run directory trained: robot (name or YAML path), motion, task, and its exported policy."""
+
+    run_dir: Path
+    config: dict
+    robot: str
+    motion_id: str
+    task: TaskConfig
+    policy: Policy
+
+
 def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None) -> dict:
     """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction)."""
-    return _evaluate(store, robot, motion_id, protocol, task or load_task(), policy=None, run_dir=None)
+    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task())[0]
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol) -> dict:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory) on the motion it was trained on."""
+    subject = run_subject(run_dir)
+    result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy, run_dir)
+    return result | {"training": training_summary(run_dir, subject.config)}
+
+
+def run_subject(run_dir: Path) -> RunSubject:
     config = read_run_config(run_dir)
     policy_path = run_dir / "policy.pt"
     if not policy_path.is_file():
         raise XferError(f"{policy_path}: no exported policy (training exports policy.pt when it ends; resume it to finish)")
     robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
-    result = _evaluate(store, robot, config["motion_id"], protocol, TaskConfig.model_validate(config["task"]),
-                       policy=load_policy(policy_path), run_dir=run_dir)
-    return result | {"training": training_summary(run_dir, config)}
+    return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), load_policy(policy_path))
 
 
 def read_run_config(run_dir: Path) -> dict:
@@ -84,8 +101,9 @@ def training_summary(run_dir: Path, config: dict) -> dict:
     }
 
 
-def _evaluate(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
-              policy: Policy | None, run_dir: Path | None) -> dict:
+def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
+                             policy: Policy | None = None, run_dir: Path | None = None) -> tuple[dict, Rollouts]:
+    """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``."""
     from ..train.runner import load_reference, reference_pca
 
     sim = load_sim_model(robot)
@@ -96,7 +114,7 @@ def _evaluate(store: MotionStore, robot: str, motion_id: str, protocol: EvalProt
     else:
         pca, pca_source = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints), "store"
     rollouts = record_rollouts(sim, reference, task, protocol, policy)
-    return {
+    result = {
         "schema_version": RESULT_SCHEMA_VERSION,
         "toolkit_version": __version__,
         "subject": "open-loop" if policy is None else "policy",
@@ -110,6 +128,7 @@ def _evaluate(store: MotionStore, robot: str, motion_id: str, protocol: EvalProt
         "metrics": compute_metrics(rollouts, reference, sim.morphology, pca, protocol),
         "training": None,
     }
+    return result, rollouts
 
 
 def write_result(result: dict, path: Path) -> None:

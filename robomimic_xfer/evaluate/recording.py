@@ -37,6 +37,7 @@ class Rollouts:
     feet_pos: np.ndarray  # (R, T, 4, 3) m, world
     torque: np.ndarray  # (R, T * S, dof) N m, applied
     torque_joint_vel: np.ndarray  # (R, T * S, dof) rad/s, the joint velocities the torques act at
+    states: np.ndarray  # (R, T, nstate) MuJoCo full-physics states (``BatchSim``), for anything else
     rewards: dict[str, np.ndarray]  # name -> (R, T): the total ("reward") and each term
 
     @property
@@ -69,11 +70,12 @@ def _record_group(sim: SimModel, reference: Reference, task: TaskConfig, protoco
         for _ in range(env.max_episode_length):
             actions = np.zeros((copies, env.num_actions)) if policy is None else np.asarray(policy(env.observations()[0]))
             reward, _, _, info = env.step(actions)
-            qpos = info["qpos"]
+            qpos = info["state"][:, env.batch.qpos]
             for key, value in (
                 ("joint_pos", qpos[:, sim.qpos_index]), ("base_pos", qpos[:, :3]), ("base_quat", qpos[:, 3:7]),
                 ("base_vel", info["base_velocity"]), ("contacts", info["contacts"]), ("nonfoot", info["nonfoot"]),
                 ("feet_pos", info["feet_pos"]), ("torque", info["torque"]), ("torque_joint_vel", info["substep_joint_vel"]),
+                ("states", info["state"]),
             ):
                 steps.setdefault(key, []).append(value)
             for name, value in {"reward": reward, **info["terms"]}.items():

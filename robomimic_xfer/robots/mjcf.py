@@ -111,21 +111,26 @@ class SimModel:
         Solo's lower-leg mesh that includes the foot) it is one only within ``foot_contact_distance`` of the foot
         frame, so a knee on the floor still counts as a knee.
         """
+        _, role = self.floor_contacts(data)
         feet = np.zeros(len(LEGS), dtype=bool)
+        feet[role[role >= 0]] = True
+        return feet, int((role < 0).sum())
+
+    def floor_contacts(self, data) -> tuple[np.ndarray, np.ndarray]:
+        """Every floor contact: its point (n, 3) in the world and its leg index (n,), -1 for a non-foot contact."""
         if data.ncon == 0:
-            return feet, 0
+            return np.empty((0, 3)), np.empty(0, dtype=np.int64)
         geoms = data.contact.geom[: data.ncon]
         on_floor = (geoms == self.floor_geom).any(axis=1)
         other = np.where(geoms[:, 0] == self.floor_geom, geoms[:, 1], geoms[:, 0])[on_floor]
+        points = data.contact.pos[: data.ncon][on_floor]
         role = self._geom_role[other]  # leg index of a foot geom, 4 + leg of a sole geom, -1 otherwise
         sole = role >= len(LEGS)
         if sole.any():
             legs = role[sole] - len(LEGS)
-            points = data.contact.pos[: data.ncon][on_floor][sole]
-            distance = np.linalg.norm(points - data.xpos[self._foot_body_ids[legs]], axis=1)
+            distance = np.linalg.norm(points[sole] - data.xpos[self._foot_body_ids[legs]], axis=1)
             role[np.flatnonzero(sole)] = np.where(distance <= self._foot_distances[legs], legs, -1)
-        feet[role[role >= 0]] = True
-        return feet, int((role < 0).sum())
+        return points, role
 
     @cached_property
     def _geom_role(self) -> np.ndarray:

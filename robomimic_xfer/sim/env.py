@@ -162,7 +162,7 @@ class ImitationEnv:
             "contact_match": np.all(self.contacts == ref.contacts[frame], axis=1),
             "nonfoot": nonfoot > 0,
             "base_velocity": base_velocity,
-            "qpos": self.states[:, self.batch.qpos].copy(),  # (envs, nq) before any reset
+            "state": self.states.copy(),  # (envs, nstate) full physics state, before any reset
             "contacts": self.contacts.copy(),  # (envs, 4) feet on the floor
             "feet_pos": feet,  # (envs, 4, 3) world positions of the foot frames
             "frame": frame,

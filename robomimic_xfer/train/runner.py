@@ -38,6 +38,7 @@ class TrainRequest:
     seed: int = 0
     resume: Path | None = None
     budget_s: float | None = None  # stop after this much wall time, whatever the iteration count
+    record: bool = True  # log the metrics live to a Rerun recording, ``run_dir/training.rrd``
 
 
 def rsl_config(task: TaskConfig) -> dict:
@@ -112,6 +113,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         runner.alg.load(saved, None, True)
         start_iteration = int(saved["iter"]) + 1
     metrics_path = run_dir / "metrics.jsonl"
+    recording = _training_recording(request, metrics_path)
     started = time.perf_counter()
     total = task.ppo.iterations
     observations = env.get_observations()
@@ -134,6 +136,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         }
         with metrics_path.open("a") as handle:
             handle.write(json.dumps(line) + "\n")
+        recording.log(line)
         runner.current_learning_iteration = iteration
         if done % task.ppo.save_interval == 0 or done == total:
             runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
@@ -144,8 +147,19 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
                 runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
             break
     runner.export_policy_to_jit(str(run_dir), "policy.pt")
+    recording.close()
     env.env.batch.close()
     return run_dir / "policy.pt"
+
+
+def _training_recording(request: TrainRequest, metrics_path: Path):
+    """The live Rerun recording of the run (a no-op one when off), holding the resumed run's history first."""
+    from ..viz.training_log import TRAINING_RECORDING, TrainingRecording
+
+    if not request.record:
+        return TrainingRecording(None)
+    previous = [json.loads(line) for line in metrics_path.read_text().splitlines() if line.strip()] if metrics_path.is_file() else []
+    return TrainingRecording(request.run_dir / TRAINING_RECORDING, previous)
 
 
 def _check_resume(request: TrainRequest, robot: str) -> Path | None:

@@ -1,0 +1,83 @@
+"""A robot in a Rerun recording: drawn from its URDF (meshes included) and posed every frame.
+
+Each robot gets a role (``source``, ``reference``, ``simulated``): its URDF entities live under ``/<role>/`` with
+frames prefixed ``<role>/``, its base pose is the transform from the view's root frame to its root link (shifted
+sideways by ``offset`` so robots stand side by side), and each actuated joint's transform is logged per frame.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..robots.morphology import Morphology
+
+TIMELINE = "time"  # seconds since the motion's first frame
+ROOT_FRAME = "tf#/"  # the implicit frame of the entity root, where the 3D view looks from
+FOOT_COLOURS = {True: (40, 200, 80), False: (150, 150, 150)}  # on the floor, in the air
+
+
+def time_column(times: np.ndarray):
+    import rerun as rr
+
+    return rr.TimeColumn(TIMELINE, duration=np.asarray(times, dtype=np.float64))
+
+
+def ament_prefixes(morphology: Morphology) -> list[str]:
+    """Folders P with P/share/<package> for the URDF's ``package://`` meshes: what Rerun's URDF loader searches."""
+    return [str(folder.parent) for folder in morphology.urdf.package_dirs if folder.name == "share"]
+
+
+class RobotTrack:
+    """One robot of a recording under ``role``, standing ``offset`` metres to the side (+y)."""
+
+    def __init__(self, rec, morphology: Morphology, role: str, offset: float):
+        import rerun.urdf as rru
+
+        self.rec, self.morphology, self.role, self.offset = rec, morphology, role, offset
+        prefixes = ament_prefixes(morphology)
+        known = [part for part in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if part]
+        os.environ["AMENT_PREFIX_PATH"] = os.pathsep.join(dict.fromkeys(known + prefixes))
+        self.tree = rru.UrdfTree.from_file_path(Path(morphology.urdf.path), entity_path_prefix=role, frame_prefix=f"{role}/")
+        self.joints = [self.tree.get_joint_by_name(joint.name) for joint in morphology.joints]
+
+    def log_model(self, label: str) -> None:
+        """The URDF's geometry and fixed transforms (static), and a label above the robot's start."""
+        import rerun as rr
+
+        self.tree.log_urdf_to_recording(self.rec)
+        height = 1.6 * self.morphology.standing_base_height
+        self.rec.log(f"{self.role}/label", rr.Points3D([[0.0, self.offset, height]], labels=[label], radii=0.004), static=True)
+
+    def log_motion(self, times: np.ndarray, base_pos: np.ndarray, base_quat: np.ndarray, joint_pos: np.ndarray) -> None:
+        """Base pose (frames, 3) and (frames, 4) w x y z, joint angles (frames, dof) in canonical order."""
+        import rerun as rr
+
+        frames = len(times)
+        root = f"{self.role}/{self.tree.root_link().name}"
+        self.rec.send_columns(
+            f"{self.role}/base_pose",
+            indexes=[time_column(times)],
+            columns=rr.Transform3D.columns(
+                translation=base_pos + np.array([0.0, self.offset, 0.0]),
+                quaternion=base_quat[:, [1, 2, 3, 0]],  # Rerun wants x y z w
+                parent_frame=[ROOT_FRAME] * frames,
+                child_frame=[root] * frames,
+            ),
+        )
+        for index, joint in enumerate(self.joints):
+            self.rec.send_columns(f"{self.role}/joints/{joint.name}", indexes=[time_column(times)],
+                                  columns=joint.compute_transform_columns(joint_pos[:, index], clamp=False))
+
+    def log_feet(self, times: np.ndarray, feet_world: np.ndarray, contacts: np.ndarray) -> None:
+        """Foot markers every frame: green on the floor, grey in the air (feet (frames, 4, 3), contacts (frames, 4))."""
+        import rerun as rr
+
+        colours = np.array([FOOT_COLOURS[bool(on)] for on in contacts.reshape(-1)], dtype=np.uint8)
+        positions = feet_world.reshape(-1, 3) + np.array([0.0, self.offset, 0.0])
+        self.rec.send_columns(
+            f"{self.role}/feet", indexes=[time_column(times)],
+            columns=rr.Points3D.columns(positions=positions, colors=colours, radii=np.full(len(positions), 0.015)).partition([4] * len(times)),
+        )

@@ -1,0 +1,47 @@
+"""``xfer train``'s live Rerun recording: every iteration's metrics line as scalars on the ``iteration`` timeline.
+
+Optional and cheap (a few hundred scalars per iteration into a file sink); if Rerun cannot be used, training goes
+on without it and says so once.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+from .curves import log_training_line
+
+TRAINING_RECORDING = "training.rrd"
+
+
+class TrainingRecording:
+    """Writes ``path`` as training runs (None: records nothing); ``previous`` lines (a resumed run's history)
+    are logged first."""
+
+    def __init__(self, path: Path | None, previous: list[dict] = ()):
+        self.rec = None
+        if path is None:
+            return
+        try:
+            import rerun as rr
+
+            from .blueprint import default_blueprint
+
+            rec = rr.RecordingStream("robomimic-xfer-training")
+            rec.set_log_time_enabled(False)
+            rec.save(path, default_blueprint=default_blueprint(training_only=True))
+        except Exception as exc:  # noqa: BLE001 - a recording must never stop training
+            warnings.warn(f"no Rerun recording of this training ({exc})", RuntimeWarning, stacklevel=2)
+            return
+        self.rec = rec
+        for line in previous:
+            self.log(line)
+
+    def log(self, line: dict) -> None:
+        if self.rec is not None:
+            log_training_line(self.rec, line)
+
+    def close(self) -> None:
+        if self.rec is not None:
+            self.rec.flush()
+            self.rec.disconnect()

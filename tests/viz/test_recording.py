@@ -1,0 +1,114 @@
+"""Recordings read back with ``rerun.chunk.RrdReader``: entity paths, frame counts and logged values; no viewer."""
+
+from __future__ import annotations
+
+import sys
+from collections import defaultdict
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from robomimic_xfer.cli import app
+from robomimic_xfer.errors import XferError
+from robomimic_xfer.ingest import ingest
+from robomimic_xfer.retarget.pipeline import retarget_many
+from robomimic_xfer.robots import load_morphology
+from robomimic_xfer.sim.reference import reference_from_motion
+from robomimic_xfer.sim.task import load_task
+from robomimic_xfer.store import MotionStore
+from robomimic_xfer.train.runner import TrainRequest, train
+from robomimic_xfer.viz.recording import record_motion, record_run
+from robomimic_xfer.viz.training_log import TrainingRecording
+
+
+def read_recording(path) -> dict[str, dict[str, list]]:
+    """entity path -> column -> values over all rows (blobs left out), and the blueprint stores."""
+    from rerun.chunk import RrdReader
+
+    columns: dict[str, dict[str, list]] = defaultdict(lambda: defaultdict(list))
+    for chunk in RrdReader(path).stream():
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            if not name.endswith(":blob") and name != "rerun.controls.RowId":
+                columns[chunk.entity_path][name].extend(batch.column(name).to_pylist())
+    return columns
+
+
+@pytest.fixture(scope="module")
+def solo8_motion(tmp_path_factory):
+    store = MotionStore(tmp_path_factory.mktemp("viz") / "store")
+    ingest(None, store)
+    raw = store.catalog(stage="raw")
+    (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
+    return store, motion.motion_id
+
+
+def test_motion_recording_shows_source_reference_and_open_loop_side_by_side(solo8_motion, tmp_path):
+    from rerun.chunk import RrdReader
+
+    store, motion_id = solo8_motion
+    path = record_motion(store, motion_id, tmp_path / "motion.rrd")
+    data = read_recording(path)
+    assert RrdReader(path).blueprints, "no default blueprint"
+    # the robots, from their URDFs: Go1 meshes and Solo's, under one role each
+    assert {"/source/go1", "/reference/solo", "/simulated/solo"} <= set(data)
+    assert any(p.startswith("/source/go1/visual_geometries/") for p in data)
+    # frame counts: 300 recorded frames; the simulation has one per policy step, 299
+    assert len(data["/source/base_pose"]["time"]) == 300 and len(data["/reference/base_pose"]["time"]) == 300
+    assert len(data["/simulated/base_pose"]["time"]) == 299 and len(data["/simulated/joints/FL_KFE"]["time"]) == 299
+    assert data["/simulated/base_pose"]["Transform3D:child_frame"][0] == ["simulated/base_link"]
+    # logged values: the reference curves are the stored reference, side-by-side offsets are applied
+    reference = reference_from_motion(store.load(motion_id), load_morphology("solo8").canonical_joints)
+    logged = np.array(data["/curves/joints/HL/HL_KFE/reference"]["Scalars:scalars"]).ravel()
+    assert np.allclose(logged, reference.joint_pos[:299, load_morphology("solo8").canonical_joints.index("HL_KFE")])
+    source_y = np.array(data["/source/base_pose"]["Transform3D:translation"])[:, 0, 1]
+    simulated_y = np.array(data["/simulated/base_pose"]["Transform3D:translation"])[:, 0, 1]
+    assert source_y.mean() > 0.5 and simulated_y.mean() < -0.5
+    # knees on the floor open loop (the paper's Fig. 3): red markers exactly on the frames flagged non-foot
+    nonfoot = np.array(data["/curves/tracking/nonfoot_contact"]["Scalars:scalars"]).ravel() > 0.5
+    markers = np.array([len(points) for points in data["/simulated/nonfoot_contacts"]["Points3D:positions"]])
+    assert nonfoot.mean() > 0.1 and np.array_equal(markers > 0, nonfoot)
+    assert all(len(feet) == 4 for feet in data["/reference/feet"]["Points3D:positions"])
+    assert {"reward", "joints", "foot_contact"} <= {p.rsplit("/", 1)[1] for p in data if p.startswith("/curves/reward/")}
+    assert "contact_match" in data["/metrics"]["TextDocument:text"][0][0]
+
+
+def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    task = load_task()
+    task = task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8})})
+    run = tmp_path / "run"
+    train(TrainRequest("solo8", motion_id, task, run), store)
+    live = read_recording(run / "training.rrd")
+    assert live["/training/track/contact_match"]["iteration"] == [0, 1]
+    data = read_recording(record_run(store, run, tmp_path / "run.rrd"))
+    assert data["/training/loss/surrogate"]["iteration"] == [0, 1]
+    assert len(data["/simulated/base_pose"]["time"]) == 299 and "/source/go1" in data
+    quiet = tmp_path / "quiet"
+    train(TrainRequest("solo8", motion_id, task, quiet, record=False), store)
+    assert (quiet / "policy.pt").is_file() and not (quiet / "training.rrd").exists()
+
+
+def test_training_goes_on_without_rerun(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "rerun", None)  # import rerun now fails
+    with pytest.warns(RuntimeWarning, match="no Rerun recording"):
+        recording = TrainingRecording(tmp_path / "training.rrd")
+    recording.log({"iteration": 0, "reward": 1.0})
+    recording.close()
+    assert not (tmp_path / "training.rrd").exists()
+
+
+def test_view_cli_saves_and_says_how_to_open(solo8_motion, tmp_path, monkeypatch):
+    store, motion_id = solo8_motion
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    outcome = runner.invoke(app, ["view", motion_id, "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output
+    assert (tmp_path / "runs" / "view" / f"{motion_id}.rrd").is_file() and "rerun --serve-web" in outcome.output
+    raw = store.catalog(stage="raw")["motion_id"].iloc[0]
+    with pytest.raises(XferError, match="is raw: `xfer view` shows retargeted motions"):
+        record_motion(store, raw, tmp_path / "raw.rrd")
+    assert not (tmp_path / "raw.rrd").exists()
