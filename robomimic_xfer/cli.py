@@ -219,7 +219,7 @@ def _retargeted(store: MotionStore, robot: str, motion: str, method: str) -> str
 
 @app.command("eval")
 def eval_(
-    run_dir: Annotated[Optional[Path], typer.Argument(help="A run directory of `xfer train` to evaluate.", show_default=False)] = None,
+    run_dir: Annotated[Optional[Path], typer.Argument(metavar="RUN_DIR", help="A run directory of `xfer train` to evaluate.", show_default=False)] = None,
     baseline: Annotated[Optional[str], typer.Option(help="Evaluate a baseline instead of a run: open-loop.", show_default=False)] = None,
     robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot.", show_default=False)] = None,
     motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not).", show_default=False)] = None,
@@ -256,7 +256,7 @@ def eval_(
 
 @app.command()
 def bench(
-    suite: Annotated[str, typer.Argument(help="A shipped suite (leaderboards/<name>.yaml) or a suite YAML path.", show_default=False)],
+    suite: Annotated[str, typer.Argument(metavar="SUITE", help="A shipped suite (leaderboards/<name>.yaml) or a suite YAML path.", show_default=False)],
     jobs: Annotated[Optional[int], typer.Option(min=1, help="Cells run at once (default: one per CPU core, each on the remaining threads).", show_default=False)] = None,
     folder: Annotated[Optional[Path], typer.Option("--out", help="Bench folder: the suite's store and cells (default runs/bench/<suite>).", show_default=False)] = None,
     executor: Annotated[str, typer.Option(help="local (a process pool) or ray.")] = "local",

@@ -12,8 +12,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, VECTOR_FIELDS
-from .errors import XferError
-from .yaml_config import load_yaml_model
+from .yaml_config import load_yaml_model, shipped_names, shipped_or_path
 
 CARDS_DIR = Path(__file__).resolve().parent.parent / "datasets"
 FORMATS = ("rlds", "saytap-csv", "deepmimic")
@@ -101,16 +100,12 @@ def card_path(name: str) -> Path:
 
 
 def list_cards() -> list[str]:
-    return sorted(path.stem for path in CARDS_DIR.glob("*.yaml"))
+    return shipped_names(CARDS_DIR)
 
 
 def load_card(name_or_path: str) -> DatasetCard:
     """A card by name (``utokyo_saytap``) or by path to a YAML file."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = card_path(name_or_path)
-        if not path.exists():
-            raise XferError(f"no dataset card {name_or_path!r}; known cards: {', '.join(list_cards())}")
+    path = shipped_or_path(name_or_path, CARDS_DIR, "dataset card")
     return load_yaml_model(path, DatasetCard)
 
 

@@ -43,3 +43,19 @@ def load_yaml_model(path: Path, model: type[ModelT]) -> ModelT:
         return model.model_validate(content)
     except ValidationError as exc:
         raise ConfigError(describe_validation_error(path, exc)) from exc
+
+
+def shipped_names(folder: Path) -> list[str]:
+    """The names (file stems) of the YAML files shipped in ``folder``."""
+    return sorted(path.stem for path in folder.glob("*.yaml"))
+
+
+def shipped_or_path(name_or_path: str | Path, folder: Path, kind: str) -> Path:
+    """``folder/<name>.yaml`` for a shipped name, else the YAML path given; an unknown name lists the shipped ones."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml"):
+        return path
+    path = folder / f"{name_or_path}.yaml"
+    if not path.is_file():
+        raise ConfigError(f"no {kind} {str(name_or_path)!r}; shipped {kind}s: {', '.join(shipped_names(folder))} (or give a YAML path)")
+    return path

@@ -50,6 +50,37 @@ def csv_windows(excerpts: Path, out: Path, count: int, rows: int = 60) -> Path:
     return out
 
 
+@pytest.fixture(scope="module")
+def solo8_motion(tmp_path_factory) -> tuple[MotionStore, str]:
+    """A store with the bundled sample and its "trot forward slowly" retargeted to Solo8 by mask, per test module."""
+    from robomimic_xfer.ingest import ingest
+    from robomimic_xfer.retarget.pipeline import retarget_many
+
+    store = MotionStore(tmp_path_factory.mktemp("solo8") / "store")
+    ingest(None, store)
+    raw = store.catalog(stage="raw")
+    (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
+    return store, motion.motion_id
+
+
+def tiny_task():
+    """The default task cut to 2 PPO iterations of 4 copies x 8 steps, a checkpoint after each."""
+    from robomimic_xfer.sim.task import load_task
+
+    task = load_task()
+    return task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8, "save_interval": 1})})
+
+
+@pytest.fixture
+def tiny_run(solo8_motion, tmp_path) -> Path:
+    """A run directory of 2 PPO iterations on ``solo8_motion``."""
+    from robomimic_xfer.train.runner import TrainRequest, train
+
+    store, motion_id = solo8_motion
+    train(TrainRequest("solo8", motion_id, tiny_task(), tmp_path / "run"), store)
+    return tmp_path / "run"
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _model_cache(tmp_path_factory):
     """Built MuJoCo models go to a per-session cache, never the user's."""

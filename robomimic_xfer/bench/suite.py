@@ -13,7 +13,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from ..yaml_config import ConfigError, load_yaml_model
+from ..yaml_config import ConfigError, load_yaml_model, shipped_names, shipped_or_path
 
 LEADERBOARDS_DIR = Path(__file__).resolve().parents[2] / "leaderboards"
 
@@ -115,16 +115,12 @@ def slug(text: str) -> str:
 
 
 def list_suites() -> list[str]:
-    return sorted(path.stem for path in LEADERBOARDS_DIR.glob("*.yaml"))
+    return shipped_names(LEADERBOARDS_DIR)
 
 
 def load_suite(name_or_path: str | Path) -> LoadedSuite:
     """A shipped suite by name (``leaderboards/<name>.yaml``) or a suite YAML by path."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = LEADERBOARDS_DIR / f"{name_or_path}.yaml"
-        if not path.is_file():
-            raise ConfigError(f"no suite {name_or_path!r}: shipped suites are {', '.join(list_suites())} (or give a YAML path)")
+    path = shipped_or_path(name_or_path, LEADERBOARDS_DIR, "suite")
     loaded = LoadedSuite(path.stem, path, load_yaml_model(path, Suite))
     if loaded.task_path is not None:
         from ..sim.task import load_task

@@ -11,8 +11,7 @@ from pathlib import Path
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from ..canonical import CANONICAL_JOINTS, LEGS
-from ..errors import XferError
-from ..yaml_config import ConfigError, load_yaml_model
+from ..yaml_config import ConfigError, load_yaml_model, shipped_names, shipped_or_path
 
 ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
 
@@ -114,14 +113,10 @@ class RobotSpec:
 
 def list_robots() -> list[str]:
     """Names of the shipped robots."""
-    return sorted(path.stem for path in ROBOTS_DIR.glob("*.yaml"))
+    return shipped_names(ROBOTS_DIR)
 
 
 def load_robot_spec(name_or_path: str | Path) -> RobotSpec:
     """A shipped robot by name (``solo8``), or any robot YAML by path."""
-    path = Path(name_or_path)
-    if path.suffix not in (".yaml", ".yml"):
-        path = ROBOTS_DIR / f"{name_or_path}.yaml"
-        if not path.exists():
-            raise XferError(f"no robot {str(name_or_path)!r}; shipped robots: {', '.join(list_robots())} (or pass a YAML path)")
+    path = shipped_or_path(name_or_path, ROBOTS_DIR, "robot")
     return RobotSpec(load_yaml_model(path, RobotConfig), path.resolve())

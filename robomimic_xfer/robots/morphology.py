@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..canonical import CANONICAL_JOINTS, LEGS
+from ..canonical import CANONICAL_JOINTS
 from .config import RobotSpec, load_robot_spec
 from .urdf import UrdfSource, locate_urdf
 

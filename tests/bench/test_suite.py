@@ -48,5 +48,5 @@ def test_bad_suites_are_named(tmp_path, changes, message):
 
 
 def test_unknown_suite_lists_the_shipped_ones():
-    with pytest.raises(ConfigError, match="no suite 'nope': shipped suites are .*smoke"):
+    with pytest.raises(ConfigError, match="no suite 'nope'; shipped suites: .*smoke"):
         load_suite("nope")

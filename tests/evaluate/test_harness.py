@@ -12,23 +12,10 @@ from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
 from robomimic_xfer.evaluate.metrics import METRICS
-from robomimic_xfer.ingest import ingest
-from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.sim.task import load_task
-from robomimic_xfer.store import MotionStore
-from robomimic_xfer.train.runner import TrainRequest, train
 from robomimic_xfer.yaml_config import ConfigError
 
 SHORT = load_protocol(seeds=[0], gain_scales=[1.0, 0.9])
-
-
-@pytest.fixture(scope="module")
-def solo8_motion(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("eval") / "store")
-    ingest(None, store)
-    raw = store.catalog(stage="raw")
-    (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
-    return store, motion.motion_id
 
 
 def test_open_loop_baseline_is_deterministic_and_complete(solo8_motion):
@@ -53,16 +40,13 @@ def test_gains_change_the_result(solo8_motion):
     assert soft["metrics"]["joint_rmse_rad"] > stiff["metrics"]["joint_rmse_rad"]
 
 
-def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tmp_path):
+def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tiny_run, tmp_path):
     store, motion_id = solo8_motion
-    task = load_task()
-    task = task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8})})
-    run = tmp_path / "run"
-    train(TrainRequest("solo8", motion_id, task, run), store)
+    run = tiny_run
     result = evaluate_run(run, store, SHORT)
     assert result["subject"] == "policy" and result["run_dir"] == str(run)
     assert result["training"]["iterations"] == 2 and result["training"]["env_steps"] == 2 * 8 * 4
-    assert result["training"]["wall_s"] > 0 and result["training"]["machine"]["threads"] == task.threads
+    assert result["training"]["wall_s"] > 0 and result["training"]["machine"]["threads"] == load_task().threads
     protocol = tmp_path / "protocol.yaml"
     protocol.write_text("seeds: [0]\njoint_noise_rad: 0.0\ngain_scales: [1.0]\nfall_height_fraction: 0.5\nfall_tilt_rad: 1.0\n")
     runner = CliRunner()

@@ -11,23 +11,13 @@ from typer.testing import CliRunner
 
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
-from robomimic_xfer.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.sim.task import DEFAULT_TASK, load_task
-from robomimic_xfer.store import MotionStore
 from robomimic_xfer.train.runner import TrainRequest, train
 from robomimic_xfer.yaml_config import ConfigError
+from tests.conftest import tiny_task
 
-TINY = load_task().model_copy(update={"ppo": load_task().ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8, "save_interval": 1})})
-
-
-@pytest.fixture(scope="module")
-def solo8_motion(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("train") / "store")
-    ingest(None, store)
-    raw = store.catalog(stage="raw")
-    (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
-    return store, motion.motion_id
+TINY = tiny_task()
 
 
 def test_two_iterations_checkpoint_resume_and_export(solo8_motion, tmp_path):

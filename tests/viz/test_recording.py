@@ -11,15 +11,12 @@ from typer.testing import CliRunner
 
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
-from robomimic_xfer.ingest import ingest
-from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.robots import load_morphology
 from robomimic_xfer.sim.reference import reference_from_motion
-from robomimic_xfer.sim.task import load_task
-from robomimic_xfer.store import MotionStore
 from robomimic_xfer.train.runner import TrainRequest, train
 from robomimic_xfer.viz.recording import record_motion, record_run
 from robomimic_xfer.viz.training_log import TrainingRecording
+from tests.conftest import tiny_task
 
 
 def read_recording(path) -> dict[str, dict[str, list]]:
@@ -33,15 +30,6 @@ def read_recording(path) -> dict[str, dict[str, list]]:
             if not name.endswith(":blob") and name != "rerun.controls.RowId":
                 columns[chunk.entity_path][name].extend(batch.column(name).to_pylist())
     return columns
-
-
-@pytest.fixture(scope="module")
-def solo8_motion(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("viz") / "store")
-    ingest(None, store)
-    raw = store.catalog(stage="raw")
-    (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
-    return store, motion.motion_id
 
 
 def test_motion_recording_shows_source_reference_and_open_loop_side_by_side(solo8_motion, tmp_path):
@@ -74,19 +62,16 @@ def test_motion_recording_shows_source_reference_and_open_loop_side_by_side(solo
     assert "contact_match" in data["/metrics"]["TextDocument:text"][0][0]
 
 
-def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tmp_path):
+def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tiny_run, tmp_path):
     store, motion_id = solo8_motion
-    task = load_task()
-    task = task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8})})
-    run = tmp_path / "run"
-    train(TrainRequest("solo8", motion_id, task, run), store)
+    run = tiny_run
     live = read_recording(run / "training.rrd")
     assert live["/training/track/contact_match"]["iteration"] == [0, 1]
     data = read_recording(record_run(store, run, tmp_path / "run.rrd"))
     assert data["/training/loss/surrogate"]["iteration"] == [0, 1]
     assert len(data["/simulated/base_pose"]["time"]) == 299 and "/source/go1" in data
     quiet = tmp_path / "quiet"
-    train(TrainRequest("solo8", motion_id, task, quiet, record=False), store)
+    train(TrainRequest("solo8", motion_id, tiny_task(), quiet, record=False), store)
     assert (quiet / "policy.pt").is_file() and not (quiet / "training.rrd").exists()
 
 
