@@ -5,16 +5,19 @@ from __future__ import annotations
 from ..canonical import LEGS
 
 
-def default_blueprint(training_only: bool = False):
-    """3D view of every robot (collision geometry hidden: the visual meshes are drawn), and tabs of time series:
-    joint angles per leg (reference against simulated), reward terms, tracking, training curves, the metrics."""
+def default_blueprint(visual_roles: tuple[str, ...] = (), spacing: float = 0.75, training_only: bool = False):
+    """3D view of every robot (collision geometry hidden for the ``visual_roles``, whose visual meshes are drawn),
+    and tabs of time series: joint angles per leg (reference against simulated), reward terms, tracking, training
+    curves, the metrics. The camera looks at the three robots (``spacing`` metres apart along y) from the front left."""
     import rerun.blueprint as rrb
 
     training = rrb.TimeSeriesView(name="training", origin="/training")
     if training_only:
         return rrb.Blueprint(rrb.Grid(training), collapse_panels=False)
-    scene = rrb.Spatial3DView(name="source | reference | simulated", origin="/",
-                              contents=["+ /**", "- /*/*/collision_geometries/**", "- /curves/**", "- /training/**", "- /metrics"])
+    hidden = [f"- /{role}/*/collision_geometries/**" for role in visual_roles]
+    eye = rrb.EyeControls3D(position=[1.2 * spacing, -1.7 * spacing, 0.7 * spacing], look_target=[0.15 * spacing, 0.0, 0.1 * spacing])
+    scene = rrb.Spatial3DView(name="source | reference | simulated", origin="/", eye_controls=eye,
+                              contents=["+ /**", *hidden, "- /curves/**", "- /training/**", "- /metrics"])
     joints = rrb.Grid(*(rrb.TimeSeriesView(name=f"{leg} joints (rad)", origin=f"/curves/joints/{leg}") for leg in LEGS), name="joints")
     curves = rrb.Tabs(
         joints,
@@ -23,4 +26,4 @@ def default_blueprint(training_only: bool = False):
         training,
         rrb.TextDocumentView(name="metrics", origin="/metrics"),
     )
-    return rrb.Blueprint(rrb.Vertical(scene, curves, row_shares=[3, 2]), collapse_panels=True)
+    return rrb.Blueprint(rrb.Vertical(scene, curves, row_shares=[3, 2]), rrb.TimePanel(timeline="time", state="collapsed"), collapse_panels=True)

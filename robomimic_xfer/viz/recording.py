@@ -62,11 +62,17 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject,
     spacing = SPACING * max(source.standing_base_height, target.standing_base_height)
     with atomic_path(path) as temporary:
         rec = rr.RecordingStream(APPLICATION)
-        rec.save(temporary, default_blueprint=default_blueprint())
-        _log_reference_track(rec, source, "source", spacing, recorded, f"source: {source.robot} (recorded, replayed)")
-        _log_reference_track(rec, target, "reference", 0.0, reference, f"reference: {target.robot} ({target_motion.provenance.params.get('method', 'retargeted')})")
+        tracks = {
+            "source": RobotTrack(rec, source, "source", spacing),
+            "reference": RobotTrack(rec, target, "reference", 0.0),
+            "simulated": RobotTrack(rec, target, "simulated", -spacing),
+        }
+        visual_roles = tuple(role for role, track in tracks.items() if track.draws_visuals)
+        rec.save(temporary, default_blueprint=default_blueprint(visual_roles, spacing))
+        _log_reference_track(tracks["source"], recorded, f"source: {source.robot} (recorded, replayed)")
+        _log_reference_track(tracks["reference"], reference, f"reference: {target.robot} ({target_motion.provenance.params.get('method', 'retargeted')})")
         times = np.arange(rollouts.frames) / reference.fps
-        simulated = RobotTrack(rec, target, "simulated", -spacing)
+        simulated = tracks["simulated"]
         simulated.log_model(f"simulated: {target.robot}, {what}")
         simulated.log_motion(times, rollouts.base_pos[0], rollouts.base_quat[0], rollouts.joint_pos[0])
         simulated.log_feet(times, rollouts.feet_pos[0], rollouts.contacts[0])
@@ -81,12 +87,12 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject,
     return path
 
 
-def _log_reference_track(rec, morphology, role: str, offset: float, motion: Reference, label: str) -> None:
+def _log_reference_track(track: RobotTrack, motion: Reference, label: str) -> None:
+    """A recorded or retargeted motion on its robot: model, pose every frame, and its feet with their contacts."""
     times = np.arange(motion.frames) / motion.fps
-    track = RobotTrack(rec, morphology, role, offset)
     track.log_model(label)
     track.log_motion(times, motion.base_pos, motion.base_quat, motion.joint_pos)
-    feet = feet_in_world(motion.base_pos, motion.base_quat, LegKinematics(morphology).feet_trajectory(motion.joint_pos))
+    feet = feet_in_world(motion.base_pos, motion.base_quat, LegKinematics(track.morphology).feet_trajectory(motion.joint_pos))
     track.log_feet(times, feet, motion.contacts)
 
 

@@ -1,6 +1,6 @@
 """A robot in a Rerun recording: drawn from its URDF (meshes included) and posed every frame.
 
-Each robot gets a role (``source``, ``reference``, ``simulated``): its URDF entities live under ``/<role>/`` with
+Each robot gets a role (``source``, ``reference``, ``simulated``): its URDF entities (``urdf_view``) live under ``/<role>/`` with
 frames prefixed ``<role>/``, its base pose is the transform from the view's root frame to its root link (shifted
 sideways by ``offset`` so robots stand side by side), and each actuated joint's transform is logged per frame.
 """
@@ -8,15 +8,15 @@ sideways by ``offset`` so robots stand side by side), and each actuated joint's 
 from __future__ import annotations
 
 import os
-from pathlib import Path
-
 import numpy as np
 
 from ..robots.morphology import Morphology
+from .urdf_view import viewer_urdf
 
 TIMELINE = "time"  # seconds since the motion's first frame
 ROOT_FRAME = "tf#/"  # the implicit frame of the entity root, where the 3D view looks from
 FOOT_COLOURS = {True: (40, 200, 80), False: (150, 150, 150)}  # on the floor, in the air
+SHAPE_COLOUR = (190, 190, 200)  # collision shapes, drawn where the visual meshes cannot be
 
 
 def time_column(times: np.ndarray):
@@ -40,7 +40,10 @@ class RobotTrack:
         prefixes = ament_prefixes(morphology)
         known = [part for part in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if part]
         os.environ["AMENT_PREFIX_PATH"] = os.pathsep.join(dict.fromkeys(known + prefixes))
-        self.tree = rru.UrdfTree.from_file_path(Path(morphology.urdf.path), entity_path_prefix=role, frame_prefix=f"{role}/")
+        urdf, self.draws_visuals = viewer_urdf(morphology.urdf)
+        # each robot its own static-transform entity: static data on one shared path would keep only the last robot's
+        self.tree = rru.UrdfTree.from_file_path(urdf, entity_path_prefix=role, frame_prefix=f"{role}/",
+                                                static_transform_entity_path=f"/{role}/tf_static")
         self.joints = [self.tree.get_joint_by_name(joint.name) for joint in morphology.joints]
 
     def log_model(self, label: str) -> None:
@@ -48,8 +51,21 @@ class RobotTrack:
         import rerun as rr
 
         self.tree.log_urdf_to_recording(self.rec)
+        if not self.draws_visuals:
+            self._solid_collision_shapes()
         height = 1.6 * self.morphology.standing_base_height
         self.rec.log(f"{self.role}/label", rr.Points3D([[0.0, self.offset, height]], labels=[label], radii=0.004), static=True)
+
+    def _solid_collision_shapes(self) -> None:
+        """Draw the collision shapes filled (Rerun draws boxes and cylinders as wireframes by default)."""
+        import rerun as rr
+
+        shapes = {"box": rr.Boxes3D, "cylinder": rr.Cylinders3D, "sphere": rr.Ellipsoids3D}
+        links = [self.tree.root_link().name, *(joint.child_link for joint in self.tree.joints())]
+        for path in (path for link in links for path in self.tree.get_collision_geometry_paths(link)):
+            kind = path.split("/collision_geometries/", 1)[1].split("/", 1)[0]
+            if kind in shapes:
+                self.rec.log(path, shapes[kind].from_fields(fill_mode="solid", colors=[SHAPE_COLOUR]), static=True)
 
     def log_motion(self, times: np.ndarray, base_pos: np.ndarray, base_quat: np.ndarray, joint_pos: np.ndarray) -> None:
         """Base pose (frames, 3) and (frames, 4) w x y z, joint angles (frames, dof) in canonical order."""

@@ -39,9 +39,16 @@ def test_motion_recording_shows_source_reference_and_open_loop_side_by_side(solo
     path = record_motion(store, motion_id, tmp_path / "motion.rrd")
     data = read_recording(path)
     assert RrdReader(path).blueprints, "no default blueprint"
-    # the robots, from their URDFs: Go1 meshes and Solo's, under one role each
+    # the robots, from their URDFs, under one role each: Solo's visual meshes; the Go1's Collada visuals, which Rerun
+    # cannot draw, left out and its collision shapes filled instead; each robot's fixed transforms kept apart
     assert {"/source/go1", "/reference/solo", "/simulated/solo"} <= set(data)
-    assert any(p.startswith("/source/go1/visual_geometries/") for p in data)
+    assert any(p.startswith("/reference/solo/visual_geometries/") for p in data)
+    assert not any(p.startswith("/source/go1/visual_geometries/") for p in data)
+    trunk = data["/source/go1/collision_geometries/box/trunk/collision_0"]
+    assert trunk["Boxes3D:fill_mode"] and trunk["Boxes3D:half_sizes"]
+    for role, fixed in (("source", "source/trunk"), ("reference", "reference/FL_FOOT"), ("simulated", "simulated/FL_FOOT")):
+        assert [fixed] in data[f"/{role}/tf_static"]["Transform3D:child_frame"]
+    assert path.stat().st_size < 15e6
     # frame counts: 300 recorded frames; the simulation has one per policy step, 299
     assert len(data["/source/base_pose"]["time"]) == 300 and len(data["/reference/base_pose"]["time"]) == 300
     assert len(data["/simulated/base_pose"]["time"]) == 299 and len(data["/simulated/joints/FL_KFE"]["time"]) == 299

@@ -1,0 +1,42 @@
+"""Which URDF the viewer draws: the robot's own, with its visual meshes, when Rerun can draw them all (OBJ, STL,
+glTF); otherwise a copy with the visuals dropped, so the collision shapes are drawn instead (Go1, A1, Go2 and
+ANYmal ship Collada visuals, which Rerun does not draw, and whose blobs would only bloat the recording)."""
+
+from __future__ import annotations
+
+import hashlib
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from .. import __version__
+from ..robots.mjcf import cache_dir
+from ..robots.urdf import UrdfSource
+from ..store.atomic import write_text_atomic
+
+DRAWABLE_MESHES = (".obj", ".stl", ".gltf", ".glb")
+
+
+def viewer_urdf(source: UrdfSource) -> tuple[Path, bool]:
+    """(URDF path to draw, whether it draws the visual meshes) for ``source``."""
+    root = source.read()
+    visual_meshes = [mesh.get("filename", "") for visual in root.iter("visual") for mesh in visual.iter("mesh")]
+    if all(Path(name).suffix.lower() in DRAWABLE_MESHES for name in visual_meshes):
+        return Path(source.path), True
+    for link in root.iter("link"):
+        for visual in link.findall("visual"):
+            link.remove(visual)
+        for collision in link.findall("collision"):
+            mesh = collision.find("geometry/mesh")
+            if mesh is None:
+                continue
+            path = source.resolve(mesh.get("filename", ""))
+            if path is None or path.suffix.lower() not in DRAWABLE_MESHES:
+                link.remove(collision)
+            else:
+                mesh.set("filename", str(path))
+    text = ET.tostring(root, encoding="unicode")
+    key = hashlib.sha256(f"{source.path}\n{__version__}\n{text}".encode()).hexdigest()[:16]
+    path = cache_dir() / "viewer" / f"{Path(source.path).stem}-{key}.urdf"
+    if not path.is_file():
+        write_text_atomic(text, path)
+    return path, False
