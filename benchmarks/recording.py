@@ -1,7 +1,7 @@
 """What Rerun recording costs: training with and without the live ``training.rrd``, and writing a view.
 
 Side by side in one run, alternating: ``xfer train``'s loop for ``--iterations`` with ``record`` on and off
-(``--repeats`` pairs, ratio of medians), and ``record_motion`` (recording the Go1 -> Solo8 trot: one open-loop
+(``--repeats`` pairs, ratio of medians), the cost of logging one iteration's line on its own, and ``record_motion`` (recording the Go1 -> Solo8 trot: one open-loop
 rollout plus the URDFs, curves and markers) against the same open-loop rollout without recording.
 
 Usage: ``python benchmarks/recording.py [--iterations 30] [--repeats 3]``
@@ -10,6 +10,7 @@ Usage: ``python benchmarks/recording.py [--iterations 30] [--repeats 3]``
 from __future__ import annotations
 
 import argparse
+import json
 import platform
 import statistics
 import sys
@@ -27,6 +28,7 @@ from robomimic_xfer.sim.task import load_task  # noqa: E402
 from robomimic_xfer.store import MotionStore  # noqa: E402
 from robomimic_xfer.train.runner import TrainRequest, train  # noqa: E402
 from robomimic_xfer.viz.recording import record_motion  # noqa: E402
+from robomimic_xfer.viz.training_log import TrainingRecording  # noqa: E402
 
 
 def timed(work) -> float:
@@ -57,6 +59,10 @@ def main() -> None:
         path = folder / f"view-{repeat}.rrd"
         times["view recording"].append(timed(lambda: record_motion(store, motion.motion_id, path)))
         times["rollout only"].append(timed(lambda: evaluation_with_rollouts(store, "solo8", motion.motion_id, protocol, task)))
+    lines = [json.loads(line) for line in (folder / "run-0-True" / "metrics.jsonl").read_text().splitlines()]
+    recording = TrainingRecording(folder / "lines.rrd")
+    per_line = timed(lambda: [recording.log(line) for _ in range(20) for line in lines]) / (20 * len(lines))
+    recording.close()
     size = path.stat().st_size / 1e6
     training_size = (folder / "run-0-True" / "training.rrd").stat().st_size / 1e3
     median = {key: statistics.median(values) for key, values in times.items()}
@@ -67,6 +73,8 @@ def main() -> None:
         print(f"| {key} | {median[key]:.2f} | {', '.join(f'{v:.2f}' for v in values)} |")
     print(f"training with / without recording: {median['train, recording'] / median['train, no recording']:.3f} "
           f"(training.rrd {training_size:.0f} kB for {args.iterations} iterations)")
+    print(f"logging one iteration's metrics line: {1e3 * per_line:.2f} ms ({len(lines[0])} values), against "
+          f"{1e3 * median['train, no recording'] / args.iterations:.0f} ms per iteration (setup included)")
     print(f"view recording: {median['view recording']:.1f} s, of which {median['view recording'] - median['rollout only']:.1f} s "
           f"writing the recording ({size:.1f} MB)")
 

@@ -7,11 +7,13 @@ on without it and says so once.
 from __future__ import annotations
 
 import warnings
+from datetime import timedelta
 from pathlib import Path
 
 from .curves import log_training_line
 
 TRAINING_RECORDING = "training.rrd"
+FLUSH_SECONDS = 10.0
 
 
 class TrainingRecording:
@@ -27,7 +29,11 @@ class TrainingRecording:
 
             from .blueprint import default_blueprint
 
-            rec = rr.RecordingStream("robomimic-xfer-training")
+            # a chunk per flush and entity: flushing every 10 s rather than every 0.2 s keeps the file about
+            # 20 times smaller (an iteration takes about half a second), at 10 s of latency for a live look
+            batching = rr.ChunkBatcherConfig.DEFAULT()
+            batching.flush_tick = timedelta(seconds=FLUSH_SECONDS)
+            rec = rr.RecordingStream("robomimic-xfer-training", batcher_config=batching)
             rec.set_log_time_enabled(False)
             rec.save(path, default_blueprint=default_blueprint(training_only=True))
         except Exception as exc:  # noqa: BLE001 - a recording must never stop training
