@@ -158,25 +158,11 @@ def cache_dir() -> Path:
 
 def patched_urdf(source: UrdfSource) -> tuple[str, list[str]]:
     """The URDF as MuJoCo can read it, and a note for everything changed beyond dropping visuals."""
-    root = source.read()
-    notes: list[str] = []
+    root, notes = source.collision_only(MESH_FORMATS)
     for tag in ("transmission", "gazebo"):
         for element in root.findall(tag):
             root.remove(element)
     for link in root.iter("link"):
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for collision in link.findall("collision"):
-            mesh = collision.find("geometry/mesh")
-            if mesh is None:
-                continue
-            path = source.resolve(mesh.get("filename", ""))
-            if path is None or path.suffix.lower() not in MESH_FORMATS:
-                link.remove(collision)
-                why = "not found" if path is None else f"{path.suffix} is not a format MuJoCo reads"
-                notes.append(f"dropped collision mesh {mesh.get('filename')} of link {link.get('name')} ({why})")
-            else:
-                mesh.set("filename", str(path))
         inertia = link.find("inertial/inertia")
         if inertia is not None and _make_positive_definite(inertia):
             notes.append(f"inertia of link {link.get('name')} was not positive definite: eigenvalues raised to {MIN_EIGENVALUE}")

@@ -28,6 +28,27 @@ class UrdfSource:
     def read(self) -> ET.Element:
         return ET.parse(self.path).getroot()
 
+    def collision_only(self, formats: tuple[str, ...]) -> tuple[ET.Element, list[str]]:
+        """The URDF without its visuals, collision meshes resolved to absolute paths when their format is one of
+        ``formats`` (suffixes) and dropped otherwise, and a note for each one dropped."""
+        root = self.read()
+        notes = []
+        for link in root.iter("link"):
+            for visual in link.findall("visual"):
+                link.remove(visual)
+            for collision in link.findall("collision"):
+                mesh = collision.find("geometry/mesh")
+                if mesh is None:
+                    continue
+                path = self.resolve(mesh.get("filename", ""))
+                if path is None or path.suffix.lower() not in formats:
+                    link.remove(collision)
+                    why = "not found" if path is None else f"{path.suffix} is not one of {', '.join(formats)}"
+                    notes.append(f"dropped collision mesh {mesh.get('filename')} of link {link.get('name')} ({why})")
+                else:
+                    mesh.set("filename", str(path))
+        return root, notes
+
 
 def example_robot_data_urdf(name: str) -> UrdfSource | None:
     """The URDF of example-robot-data's robot ``name``, found without loading its meshes; None if unknown."""

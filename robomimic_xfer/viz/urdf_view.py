@@ -22,18 +22,7 @@ def viewer_urdf(source: UrdfSource) -> tuple[Path, bool]:
     visual_meshes = [mesh.get("filename", "") for visual in root.iter("visual") for mesh in visual.iter("mesh")]
     if all(Path(name).suffix.lower() in DRAWABLE_MESHES for name in visual_meshes):
         return Path(source.path), True
-    for link in root.iter("link"):
-        for visual in link.findall("visual"):
-            link.remove(visual)
-        for collision in link.findall("collision"):
-            mesh = collision.find("geometry/mesh")
-            if mesh is None:
-                continue
-            path = source.resolve(mesh.get("filename", ""))
-            if path is None or path.suffix.lower() not in DRAWABLE_MESHES:
-                link.remove(collision)
-            else:
-                mesh.set("filename", str(path))
+    root, _ = source.collision_only(DRAWABLE_MESHES)
     text = ET.tostring(root, encoding="unicode")
     key = hashlib.sha256(f"{source.path}\n{__version__}\n{text}".encode()).hexdigest()[:16]
     path = cache_dir() / "viewer" / f"{Path(source.path).stem}-{key}.urdf"
