@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import XferError
-from ..evaluate.harness import evaluation_with_rollouts, run_subject
+from ..evaluate.harness import RunSubject, evaluation_with_rollouts, run_subject
 from ..evaluate.protocol import load_protocol
 from ..retarget.kinematics import LegKinematics, feet_in_world
 from ..robots import load_morphology, load_sim_model
@@ -38,18 +38,19 @@ def record_motion(store: MotionStore, motion_id: str, path: Path) -> Path:
     if row["stage"] != "retargeted":
         raise XferError(f"motion {row['motion_id']} is {row['stage']}: `xfer view` shows retargeted motions "
                         f"(`xfer retarget --robot ROBOT --motion {row['motion_id']}` makes one) or run directories")
-    return _record(path, store, row["motion_id"], row["robot"], None, None, "open loop")
+    return _record(path, store, row["motion_id"], row["robot"], None, "open loop")
 
 
 def record_run(store: MotionStore, run_dir: Path, path: Path) -> Path:
     """A trained run: source, reference, the policy on the target, and the run's training curves."""
     subject = run_subject(run_dir)
-    return _record(path, store, subject.motion_id, subject.robot, subject, run_dir, f"policy of {run_dir}")
+    return _record(path, store, subject.motion_id, subject.robot, subject, f"policy of {run_dir}")
 
 
-def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject, run_dir: Path | None, what: str) -> Path:
+def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject: RunSubject | None, what: str) -> Path:
     import rerun as rr
 
+    run_dir = None if subject is None else subject.run_dir
     target_motion = store.load(motion_id)
     source_motion = store.load(target_motion.provenance.parent_id)
     target = load_morphology(robot)
@@ -58,7 +59,8 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject,
     recorded = reference_from_motion(source_motion, source.canonical_joints)
     protocol = load_protocol(seeds=[0], gain_scales=[1.0], joint_noise_rad=0.0)
     task = subject.task if subject else load_task()
-    result, rollouts = evaluation_with_rollouts(store, robot, motion_id, protocol, task, subject.policy if subject else None, run_dir)
+    policy = subject.policy if subject else None
+    result, rollouts = evaluation_with_rollouts(store, robot, motion_id, protocol, task, policy, run_dir)
     spacing = SPACING * max(source.standing_base_height, target.standing_base_height)
     with atomic_path(path) as temporary:
         rec = rr.RecordingStream(APPLICATION)
