@@ -9,7 +9,7 @@ so an interrupted bench resumes where it stopped.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -31,7 +31,6 @@ class BenchProgress:
     planned: Callable[[int, int], None] = lambda total, done: None
     finished: Callable[[dict, dict], None] = lambda job, result: None
     failed: Callable[[dict, BaseException], None] = lambda job, exc: None
-    errors: list[str] = field(default_factory=list)
 
 
 def prepare_references(loaded: LoadedSuite, store: MotionStore) -> dict[tuple[str, str, str], str]:
@@ -69,21 +68,22 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
     results = {job["key"]: finished_result(job) for job in jobs}
     todo = [job for job in jobs if results[job["key"]] is None]
     progress.planned(len(jobs), len(jobs) - len(todo))
+    errors: list[str] = []
 
     def finished(job: dict, result: dict) -> None:
         results[job["key"]] = result
         progress.finished(job, result)
 
     def failed(job: dict, exc: BaseException) -> None:
-        progress.errors.append(f"{job['key']}: {exc}")
+        errors.append(f"{job['key']}: {exc}")
         progress.failed(job, exc)
 
     if executor == "ray":
         run_ray(todo, address, finished, failed, local_cpus=workers * threads)
     else:
         run_local(todo, min(workers, max(1, len(todo))), finished, failed)
-    if progress.errors:
-        raise XferError("cells failed (the others are kept; rerun to retry):\n" + "\n".join(progress.errors))
+    if errors:
+        raise XferError("cells failed (the others are kept; rerun to retry):\n" + "\n".join(errors))
     document = leaderboard_document(loaded, list(results.values()))
     write_tables(loaded, document)
     return document
