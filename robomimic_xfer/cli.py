@@ -13,6 +13,7 @@ from rich.table import Table
 from . import __version__
 from .canonical import STAGES
 from .errors import XferError
+from .sim.task import DEFAULT_TASK_NAME, shipped_tasks
 from .store import DEFAULT_STORE, STORE_ENV, MotionStore
 
 app = typer.Typer(
@@ -160,10 +161,10 @@ def train(
         str, typer.Option("--motion", help="Motion id: retargeted for --robot, or raw/processed (retargeted first).", show_default=False)
     ],
     method: Annotated[str, typer.Option(help="Retargeting method when --motion is not retargeted yet: mask or ik.")] = "mask",
-    task: Annotated[Optional[Path], typer.Option(help="Task YAML (default: the shipped default task, docs/train.md).", show_default=False)] = None,
-    iterations: Annotated[Optional[int], typer.Option(min=1, help="PPO iterations (default: the task's; the paper used 4000).", show_default=False)] = None,
+    task: Annotated[Optional[str], typer.Option(metavar="NAME|YAML", help=f"A shipped task ({', '.join(shipped_tasks())}; default {DEFAULT_TASK_NAME}) or a task YAML path (docs/train.md).", show_default=False)] = None,
+    iterations: Annotated[Optional[int], typer.Option(min=1, help="PPO iterations (default: the task's, unless --minutes is given; the paper used 4000).", show_default=False)] = None,
     preset: Annotated[Optional[str], typer.Option(help="quick: 100 iterations, about a minute here.", show_default=False)] = None,
-    minutes: Annotated[Optional[float], typer.Option(min=0.01, help="Stop after this much wall time.", show_default=False)] = None,
+    minutes: Annotated[Optional[float], typer.Option(min=0.01, help="Train for this much wall time; with --iterations (or --preset) too, stop at whichever comes first.", show_default=False)] = None,
     envs: Annotated[Optional[int], typer.Option(min=1, help="Parallel copies of the robot (default: the task's).", show_default=False)] = None,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     pca: Annotated[bool, typer.Option("--pca", help="Add the PCA motion reward.")] = False,
@@ -175,31 +176,32 @@ def train(
     """Train a residual imitation policy with PPO on a retargeted motion; checkpoints, metrics and policy.pt in a run directory."""
     import time as clock
 
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from .robots import load_morphology
     from .sim.task import load_task
-    from .train.runner import TrainRequest, train as run_training
+    from .train.runner import TrainRequest, train as run_training, with_budget
 
     if preset is not None and preset not in PRESETS:
         raise XferError(f"--preset {preset!r}: expected one of {', '.join(PRESETS)}")
-    config = load_task(task)
-    ppo = config.ppo.model_copy(update={
-        k: v for k, v in {"iterations": iterations or PRESETS.get(preset or ""), "envs": envs}.items() if v
-    })
-    config = config.model_copy(update={"ppo": ppo, "pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
+    config, budget_s = with_budget(load_task(task), iterations or PRESETS.get(preset or ""), minutes, envs)
+    ppo = config.ppo
+    config = config.model_copy(update={"pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
     motion_store = MotionStore(store)
     target = load_morphology(robot).robot
     motion = _retargeted(motion_store, robot, motion, method)
     folder = run_dir or Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}"
-    request = TrainRequest(robot, motion, config, folder, seed, resume, None if minutes is None else 60 * minutes, record)
-    columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+    request = TrainRequest(robot, motion, config, folder, seed, resume, budget_s, record)
+    columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
-        job = bar.add_task(target, total=ppo.iterations, status="")
+        job = bar.add_task(target, total=ppo.iterations if budget_s is None else None, status="")
 
         def report(done: int, total: int, line: dict) -> None:
-            status = f"contact match {line['track/contact_match']:.2f}, non-foot {line['track/nonfoot_contact']:.3f}"
+            status = (f"joint RMSE {line['track/joint_rmse_rad']:.3f} rad, contact match {line['track/contact_match']:.2f}, "
+                      f"non-foot {line['track/nonfoot_contact']:.3f}")
+            if budget_s is not None:
+                status += f", {line['elapsed_s'] / 60:.1f} of {budget_s / 60:g} min"
             bar.update(job, completed=done, status=status)
 
         policy = run_training(request, motion_store, report)
@@ -230,7 +232,7 @@ def eval_(
 ) -> None:
     """Score a trained run, or the open-loop baseline, on its reference under the fixed protocol; write a JSON result."""
     from .evaluate import evaluate_open_loop, evaluate_run, load_protocol, write_result
-    from .evaluate.report import metrics_table
+    from .evaluate.report import metrics_table, open_loop_warning
 
     settings = load_protocol(protocol)
     motion_store = MotionStore(store)
@@ -251,6 +253,9 @@ def eval_(
         output = output or run_dir / "eval.json"
     write_result(result, output)
     out.print(metrics_table(result))
+    warning = open_loop_warning(result)
+    if warning:
+        out.print(f"[bold yellow]warning:[/] {warning}", highlight=False, soft_wrap=True)
     out.print(f"wrote {output}", highlight=False, soft_wrap=True)
 
 

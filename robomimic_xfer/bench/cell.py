@@ -16,12 +16,13 @@ RESULT_FILE = "result.json"
 
 def cell_job(loaded: LoadedSuite, cell: Cell, motion_id: str, store: Path, out: Path, threads: int) -> dict:
     """Everything a worker needs to run ``cell``; ``digest`` identifies what its result depends on."""
-    suite, task = loaded.suite, loaded.task_path
+    suite = loaded.suite
+    task = loaded.task(cell.method)
     spec = {
         "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": motion_id,
         "method": cell.method.model_dump(), "seed": cell.seed,
         "budget": suite.budget.model_dump() if cell.method.policy == "ppo" else None,  # open loop trains nothing
-        "task": None if task is None else str(task), "task_text": None if task is None else task.read_text(),
+        "task": task.model_dump(),  # the resolved task, overrides applied: a changed task reruns the cell
         "protocol": suite.protocol,
         "toolkit_version": __version__,
     }
@@ -44,24 +45,25 @@ def run_cell(job: dict) -> dict:
     import torch
 
     from ..evaluate import evaluate_open_loop, evaluate_run, load_protocol, write_result
-    from ..sim.task import load_task
+    from ..retarget.pipeline import source_replay
+    from ..sim.task import TaskConfig
     from ..store import MotionStore
-    from ..train.runner import TrainRequest, train
+    from ..train.runner import TrainRequest, train, with_budget
 
     torch.set_num_threads(job["threads"])
     store, folder, method, budget = MotionStore(Path(job["store"])), Path(job["folder"]), job["method"], job["budget"]
     protocol = load_protocol(**(job["protocol"] | {"threads": job["threads"]}))
-    task = load_task(job["task"]).model_copy(update={"threads": job["threads"]})
+    task = TaskConfig.model_validate(job["task"]).model_copy(update={"threads": job["threads"]})
     if method["policy"] == "open-loop":
         result = evaluate_open_loop(store, job["robot"], job["motion_id"], protocol, task)
     else:
-        ppo = task.ppo.model_copy(update={"iterations": budget["iterations"] or 10**9, **({"envs": budget["envs"]} if budget["envs"] else {})})
-        task = task.model_copy(update={"ppo": ppo, "pca": task.pca.model_copy(update={"enabled": method["pca"]})})
+        task, budget_s = with_budget(task, budget["iterations"], budget["minutes"], budget["envs"])
+        task = task.model_copy(update={"pca": task.pca.model_copy(update={"enabled": method["pca"]})})
         run = folder / "run"
         shutil.rmtree(run, ignore_errors=True)  # an interrupted cell starts again from scratch
-        budget_s = None if budget["minutes"] is None else 60.0 * budget["minutes"]
         train(TrainRequest(job["robot"], job["motion_id"], task, run, seed=job["seed"], budget_s=budget_s), store)
         result = evaluate_run(run, store, protocol)
+    result["replay"] = source_replay(store, job["motion_id"])
     result["cell"] = {key: job[key] for key in ("suite", "key", "robot", "motion", "method", "seed", "digest")}
     write_result(result, folder / RESULT_FILE)
     return result

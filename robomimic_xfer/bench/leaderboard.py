@@ -45,6 +45,7 @@ def _cell_entry(result: dict) -> dict:
         "key": cell["key"], "robot": result["robot"], "motion": cell["motion"], "motion_id": result["motion_id"],
         "method": cell["method"]["name"], "retarget": cell["method"]["retarget"], "policy": cell["method"]["policy"],
         "pca": cell["method"]["pca"], "seed": cell["seed"], "metrics": result["metrics"], "training": result["training"],
+        "replay": result.get("replay"), "worse_than_open_loop": result.get("worse_than_open_loop"),
     }
 
 
@@ -83,8 +84,20 @@ def render_markdown(document: dict) -> str:
             chosen = [entry for entry in entries if entry["motion"] == motion]
             reference = chosen[0]["metrics"]["reference_forward_mps"]
             ids = ", ".join(f"`{motion_id}`" for motion_id in dict.fromkeys(entry["motion_id"] for entry in chosen))
-            lines += ["", f"### {motion}", "", f"Reference forward speed {reference:.3f} m/s; references {ids}.", "", *_table(chosen)]
+            lines += ["", f"### {motion}", "", f"Reference forward speed {reference:.3f} m/s; references {ids}.{_replay_note(chosen[0].get('replay'))}",
+                      "", *_table(chosen)]
     return "\n".join(lines) + "\n"
+
+
+def _replay_note(replay: dict | None) -> str:
+    """The source replay's fidelity (simulated against recorded forward velocity), and its flag when it fails."""
+    if not replay or "forward_correlation" not in replay:
+        return ""
+    note = (f" Source replay: forward velocity {replay['simulated_forward_mps']:+.3f} m/s simulated against "
+            f"{replay['recorded_forward_mps']:+.3f} recorded, correlation {replay['forward_correlation']:.2f}.")
+    if "velocity_mismatch" in replay.get("flags", []):
+        note += " **Flagged: the replay does not follow its record (velocity_mismatch), so its reference is less trustworthy.**"
+    return note
 
 
 def _machine(training: dict) -> str:
@@ -107,11 +120,29 @@ def _table(entries: list[dict]) -> list[str]:
             if value == best:
                 cells_text[method][column] = f"**{cells_text[method][column]}**"
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    flagged = {method: _worse_motions([entry for entry in entries if entry["method"] == method]) for method in methods}
     for method in methods:
         training = rows[method]["_training"]
         extra = ["-", "-"] if training is None else [f"{training[0] / 60:.1f}", f"{training[1]:,.0f}"]
-        lines.append("| " + " | ".join([method, *cells_text[method], *extra]) + " |")
-    return lines
+        label = f"{method} {WORSE_MARK}" if flagged[method] else method
+        lines.append("| " + " | ".join([label, *cells_text[method], *extra]) + " |")
+    notes = [f"{WORSE_MARK} {method} tracks worse than open loop on the same reference: {'; '.join(flagged[method])}."
+             for method in methods if flagged[method]]
+    return lines + (["", *notes] if notes else [])
+
+
+WORSE_MARK = "†"  # marks a trained row that tracks worse than the open-loop playback of its reference
+
+
+def _worse_motions(entries: list[dict]) -> list[str]:
+    """For trained entries: each motion (and seed) whose evaluation tracked worse than its open-loop baseline,
+    with the metrics it was worse on."""
+    found = []
+    for entry in entries:
+        if entry.get("worse_than_open_loop"):
+            seed = f", seed {entry['seed']}" if entry["seed"] is not None else ""
+            found.append(f"{entry['motion']}{seed}: {', '.join(METRIC_BY_KEY[key].label for key in entry['worse_than_open_loop'])}")
+    return found
 
 
 def _header(key: str) -> str:

@@ -9,7 +9,7 @@ import json
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -27,6 +27,8 @@ class Method(_Strict):
     retarget: Literal["mask", "ik"]  # how the Go1 reference becomes the target's
     policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
     pca: bool = False  # with ppo: add the PCA motion reward
+    task: str | None = None  # this method's task: a shipped task's name or a YAML relative to the suite (default: the suite's)
+    overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
 
 
 class Budget(_Strict):
@@ -49,7 +51,7 @@ class Suite(_Strict):
     methods: list[Method] = Field(min_length=1)
     seeds: list[int] = Field(default=[0], min_length=1)  # training seeds; open-loop cells run once
     budget: Budget
-    task: str | None = None  # task YAML, relative to the suite file (default: the shipped task)
+    task: str | None = None  # a shipped task's name or a task YAML relative to the suite file (default: faithful)
     protocol: dict = {}  # overrides of the evaluation protocol's keys (docs/metrics.md)
 
     @field_validator("protocol")
@@ -79,12 +81,24 @@ class LoadedSuite:
 
     @property
     def digest(self) -> str:
-        """A hash of the suite's content: tables made from another content are stale."""
-        return hashlib.sha256(json.dumps(self.suite.model_dump(), sort_keys=True).encode()).hexdigest()[:16]
+        """A hash of the suite's content and of the tasks its methods resolve to: tables made from another content,
+        or under a task that has changed since, are stale."""
+        content = {"suite": self.suite.model_dump(), "tasks": [self.task(method).model_dump() for method in self.suite.methods]}
+        return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()[:16]
 
-    @property
-    def task_path(self) -> Path | None:
-        return None if self.suite.task is None else (self.path.parent / self.suite.task).resolve()
+    def task_path(self, method: Method) -> Path:
+        """The task YAML ``method`` trains and plays with: its own, else the suite's, else the default task."""
+        from ..sim.task import task_path
+
+        name = method.task or self.suite.task
+        relative = name is not None and name.endswith((".yaml", ".yml"))
+        return task_path((self.path.parent / name).resolve() if relative else name)
+
+    def task(self, method: Method):
+        """``method``'s task, overrides applied (a ``TaskConfig``)."""
+        from ..sim.task import load_task, with_overrides
+
+        return with_overrides(load_task(self.task_path(method)), method.overrides, f"{self.path}: method {method.name!r}: overrides")
 
     @property
     def markdown_path(self) -> Path:
@@ -122,13 +136,11 @@ def load_suite(name_or_path: str | Path) -> LoadedSuite:
     """A shipped suite by name (``leaderboards/<name>.yaml``) or a suite YAML by path."""
     path = shipped_or_path(name_or_path, LEADERBOARDS_DIR, "suite")
     loaded = LoadedSuite(path.stem, path, load_yaml_model(path, Suite))
-    if loaded.task_path is not None:
-        from ..sim.task import load_task
-
+    for method in loaded.suite.methods:
         try:
-            load_task(loaded.task_path)
+            loaded.task(method)
         except ConfigError as exc:
-            raise ConfigError(f"{path}: task: {exc}") from exc
+            raise ConfigError(f"{path}: method {method.name!r}: task: {exc}") from exc
     return loaded
 
 

@@ -20,7 +20,7 @@ from ..sim.pca import MotionPCA
 from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
 from ..store.atomic import write_text_atomic
-from .metrics import compute_metrics
+from .metrics import TRACKING, compute_metrics, worse_than
 from .protocol import EvalProtocol
 from .recording import Policy, Rollouts, record_rollouts
 
@@ -45,10 +45,17 @@ def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol:
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol) -> dict:
-    """The trained policy of ``run_dir`` (``xfer train``'s run directory) on the motion it was trained on."""
+    """The trained policy of ``run_dir`` (``xfer train``'s run directory) on the motion it was trained on, against
+    the open-loop baseline of the same reference: ``open_loop`` holds the baseline's tracking metrics and
+    ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks at least as well everywhere)."""
     subject = run_subject(run_dir)
     result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy, run_dir)
-    return result | {"training": training_summary(run_dir, subject.config)}
+    return result | {"training": training_summary(run_dir, subject.config)} | against_open_loop(result["metrics"], store, subject, protocol)
+
+
+def against_open_loop(metrics: dict, store: MotionStore, subject: RunSubject, protocol: EvalProtocol) -> dict:
+    baseline = evaluate_open_loop(store, subject.robot, subject.motion_id, protocol, subject.task)["metrics"]
+    return {"open_loop": {key: baseline[key] for key in TRACKING}, "worse_than_open_loop": worse_than(metrics, baseline)}
 
 
 def run_subject(run_dir: Path) -> RunSubject:

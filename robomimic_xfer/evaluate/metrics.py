@@ -55,6 +55,19 @@ METRICS = (
     Metric("reward", "reward", "per step", "higher", 3),
 )
 METRIC_BY_KEY = {metric.key: metric for metric in METRICS}
+TRACKING = ("joint_rmse_rad", "contact_match", "dtw_joint_rad")  # how well a rollout follows its reference
+
+
+def worse_than(metrics: dict, baseline: dict, keys: tuple[str, ...] = TRACKING) -> list[str]:
+    """The ``keys`` on which ``metrics`` is worse than ``baseline``, by each metric's own direction."""
+    worse = []
+    for key in keys:
+        value, reference = metrics.get(key), baseline.get(key)
+        if value is None or reference is None:
+            continue
+        if (value > reference) if METRIC_BY_KEY[key].better == "lower" else (value < reference):
+            worse.append(key)
+    return worse
 
 
 def joint_rmse(joint_pos: np.ndarray, joint_pos_ref: np.ndarray) -> float:

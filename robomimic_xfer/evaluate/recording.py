@@ -48,7 +48,7 @@ class Rollouts:
 def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
     """Every (gain scale, seed) rollout of ``policy`` on ``reference``, in that order."""
     quiet = task.model_copy(update={
-        "terminations": task.terminations.model_copy(update={"nonfoot_contact": False, "orientation_error_rad": None}),
+        "terminations": task.terminations.off(),
         "reference_state_init": False,
         "threads": protocol.threads,
     })

@@ -32,3 +32,14 @@ def metrics_table(result: dict) -> Table:
         table.add_row("training time", f"{training['wall_s'] / 60:.1f}", "min")
         table.add_row("training steps", f"{training['env_steps']:,}", "policy steps")
     return table
+
+
+def open_loop_warning(result: dict) -> str | None:
+    """A line saying on which tracking metrics a trained result is worse than its open-loop baseline, or None."""
+    worse = result.get("worse_than_open_loop")
+    if not worse:
+        return None
+    baseline = result["open_loop"]
+    parts = [f"{METRIC_BY_KEY[key].label} {format_metric(key, result['metrics'][key])} against {format_metric(key, baseline[key])}"
+             for key in worse]
+    return "tracks worse than open loop on the same reference: " + ", ".join(parts)

@@ -16,7 +16,7 @@ from .kinematics import LegKinematics
 from .mask import mask_retarget
 from .playback import play_open_loop
 from .process import process_motion
-from .quality import playback_summary, reference_summary
+from .quality import flags, playback_summary, reference_summary
 
 METHODS = ("mask", "ik")
 
@@ -56,6 +56,19 @@ def processed_motion(store: MotionStore, motion_id: str) -> Motion:
     processed = process_motion(store.load(motion_id), load_sim_model(row["robot"]))
     store.add(processed)
     return processed
+
+
+def source_replay(store: MotionStore, motion_id: str) -> dict | None:
+    """The quality record of the open-loop source replay ``motion_id`` descends from (its processed ancestor, or
+    itself when processed): recorded and simulated forward velocity, their correlation, flags; None for raw ones."""
+    row = store.row(motion_id)
+    while row["stage"] == "retargeted":
+        row = store.row(row["parent_id"])
+    if row["stage"] != "processed":
+        return None
+    quality = json.loads(row["quality"])
+    keys = ("recorded_forward_mps", "simulated_forward_mps", "forward_correlation")
+    return {"motion_id": row["motion_id"], **{key: quality[key] for key in keys if key in quality}, "flags": flags(quality)}
 
 
 def retarget_motion(source: Motion, robot: str, method: str, own_knees: bool = False) -> Motion:

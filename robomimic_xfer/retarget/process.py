@@ -16,20 +16,21 @@ from .playback import play_open_loop
 from .quality import flags, playback_summary, velocity_agreement
 
 HOLD_S = 2.0
-# Measured on the SayTap sample (docs/retarget.md): with the recorded joint velocities as PD velocity targets the
-# Go1 falls in the bound and overshoots the trot; with angles only the replay matches the recorded velocity.
-VELOCITY_TARGETS = False
+# PD velocity targets = this x the recorded joint velocities. Measured on the SayTap sample (docs/retarget.md): with
+# the whole recorded velocities the Go1 falls in the bound; half of them follows the record best on every motion
+# (forward-velocity correlation 0.90 / 0.83 / -0.12 for the two trots and the bound, against 0.88 / 0.76 / -0.51
+# with angles only).
+VELOCITY_TARGET_SCALE = 0.5
 
 
-def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_targets: bool = VELOCITY_TARGETS) -> Motion:
+def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_target_scale: float = VELOCITY_TARGET_SCALE) -> Motion:
     """The processed motion of ``raw``, replayed on ``sim`` (the raw motion's robot)."""
     if raw.stage != "raw":
         raise ValueError(f"motion {raw.motion_id} is {raw.stage}, expected a raw motion")
     joints = sim.morphology.canonical_joints
     joint_pos = raw.frames[field_columns("joint_pos", joints)].to_numpy()
     joint_vel = raw.frames[field_columns("joint_vel", joints)].to_numpy()
-    targets = joint_vel if velocity_targets else np.zeros_like(joint_vel)
-    playback = play_open_loop(sim, joint_pos, targets, raw.fps, hold_s)
+    playback = play_open_loop(sim, joint_pos, velocity_target_scale * joint_vel, raw.fps, hold_s)
     quality = playback_summary(playback, raw.fps)
     if "base_lin_vel_x" in raw.frames:
         quality |= velocity_agreement(raw.frames["base_lin_vel_x"].to_numpy(), playback.base_lin_vel[:, 0], raw.fps)
@@ -38,7 +39,7 @@ def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_
     data |= dict(zip(field_columns("base_pos"), playback.base_pos.T))
     data |= dict(zip(field_columns("base_quat"), playback.base_quat.T))
     data |= dict(zip([f"contact_{leg}" for leg in LEGS], playback.contacts.T))
-    params = {"hold_s": hold_s, "velocity_targets": velocity_targets, "kp": sim.kp, "kd": sim.kd, "timestep_s": sim.model.opt.timestep}
+    params = {"hold_s": hold_s, "velocity_target_scale": velocity_target_scale, "kp": sim.kp, "kd": sim.kd, "timestep_s": sim.model.opt.timestep}
     return derive_motion(
         raw,
         data=data,

@@ -7,6 +7,7 @@ import numpy as np
 from .playback import Playback
 
 SLIDE_FLAG_SPEED = 0.1  # m/s: a replay whose feet slide faster than this while in contact is flagged
+MIN_FORWARD_CORRELATION = 0.5  # a replay whose forward velocity correlates less with its record is flagged
 
 
 def foot_slide_speed(feet_world: np.ndarray, contacts: np.ndarray, fps: float) -> float:
@@ -42,12 +43,15 @@ def playback_summary(playback: Playback, fps: float, reference_contacts: np.ndar
 
 
 def flags(summary: dict) -> list[str]:
-    """What makes a replay untrustworthy: ``fell``, ``slides``."""
+    """What makes a replay untrustworthy: ``fell``, ``slides``, ``velocity_mismatch`` (its forward velocity does not
+    follow the recorded one: correlation below ``MIN_FORWARD_CORRELATION``)."""
     found = []
     if summary.get("fell"):
         found.append("fell")
     if summary.get("foot_slide_mps", 0.0) > SLIDE_FLAG_SPEED:
         found.append("slides")
+    if summary.get("forward_correlation", 1.0) < MIN_FORWARD_CORRELATION:
+        found.append("velocity_mismatch")
     return found
 
 

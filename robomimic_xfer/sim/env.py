@@ -3,9 +3,11 @@
 Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): reference angles plus
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
 in C threads under the robot's PD (eq. 2). Observations (eq. 3): base quaternion, joint angles, joint velocities,
-cos and sin of 2 pi i / T. The critic also sees base height, base velocities, foot contacts and the reference
-angles. Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the
-end of the reference (a time-out) or on the task's terminations; ended copies restart by themselves.
+cos and sin of 2 pi i / T, then the joint targets and foot contacts of the next ``observation.reference_frames``
+reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
+Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
+the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
+joint error), each logged by cause; ended copies restart by themselves.
 """
 
 from __future__ import annotations
@@ -17,8 +19,11 @@ from ..robots.mjcf import SimModel
 from .batch import BatchSim
 from .pca import MotionPCA, motion_features
 from .reference import Reference
-from .rewards import orientation_error, reward_terms, total_reward
+from .rewards import joint_error, orientation_error, reward_terms, total_reward
 from .task import TaskConfig
+
+TERMINATIONS = ("nonfoot_contact", "orientation", "joints")  # the causes an episode can end on, as logged
+RESET_FOOT_MARGIN_M = 0.002  # a reference-state start puts the lowest foot this far above the floor
 
 
 class ImitationEnv:
@@ -37,6 +42,7 @@ class ImitationEnv:
         self.initial_state = self._settled_state()
         self.states = np.tile(self.initial_state, (envs, 1))
         self.index = np.zeros(envs, dtype=np.int64)
+        self.start = np.zeros(envs, dtype=np.int64)  # the frame each copy's episode started at
         self.previous_action = np.zeros((envs, self.num_actions))
         self.first = np.ones(envs, dtype=bool)
         features = 4 + self.dof + 6  # quaternion, joint angles, base linear and angular velocity
@@ -63,10 +69,13 @@ class ImitationEnv:
             frames = self.rng.integers(0, self.max_episode_length, len(envs))
             self.index[envs] = frames
             self.states[envs] = [self._reference_state(frame) for frame in frames]
+        self.start[envs] = self.index[envs]
         self.previous_action[envs] = 0.0
         self.first[envs] = True
 
     def _reference_state(self, frame: int) -> np.ndarray:
+        """The reference's state at ``frame``, its base lowered or raised so the lowest foot touches the floor
+        (a reference made for another robot's height would start the copy in the air or in the ground)."""
         import mujoco
 
         state = self.initial_state.copy()
@@ -75,6 +84,9 @@ class ImitationEnv:
         position[2] = ref.base_pos[frame, 2]
         position[3:7] = ref.base_quat[frame]
         position[self.sim.qpos_index] = ref.joint_pos[frame]
+        state[qpos] = position
+        lowest = self.batch.probe(state).xpos[self.foot_bodies][:, 2].min() - self.sim.morphology.foot_radius
+        position[2] += RESET_FOOT_MARGIN_M - lowest
         rotation = np.empty(9)
         mujoco.mju_quat2Mat(rotation, ref.base_quat[frame])
         velocity = np.zeros(self.sim.model.nv)
@@ -93,10 +105,28 @@ class ImitationEnv:
         qpos = self.states[:, self.batch.qpos]
         joint_pos, joint_vel = self._joint_state(self.states)
         phase = 2 * np.pi * self.index / self.max_episode_length
-        actor = np.hstack([qpos[:, 3:7], joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None]])
+        actor = np.hstack([qpos[:, 3:7], joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming()])
         qvel = self.states[:, self.batch.qvel]
         privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.reference.joint_pos[self.index]])
         return actor, privileged
+
+    def _upcoming(self) -> np.ndarray:
+        """(envs, frames * (dof + 4)): joint targets and foot contacts of the reference frames the next policy
+        steps track, from the current one on (the last frame repeats past the end)."""
+        count = self.task.observation.reference_frames
+        frames = np.minimum(self.index[:, None] + np.arange(count), self.reference.frames - 1)
+        ref = self.reference
+        return np.hstack([ref.joint_pos[frames].reshape(self.num_envs, -1), ref.contacts[frames].reshape(self.num_envs, -1)])
+
+    def terminations(self, nonfoot: np.ndarray, orientation: np.ndarray, joints_rms: np.ndarray) -> dict[str, np.ndarray]:
+        """(envs,) bool per cause in ``TERMINATIONS``: which copies end their episode on it (False where it is off)."""
+        limits = self.task.terminations
+        never = np.zeros(self.num_envs, dtype=bool)
+        return {
+            "nonfoot_contact": nonfoot > 0 if limits.nonfoot_contact else never,
+            "orientation": never if limits.orientation_error_rad is None else orientation > limits.orientation_error_rad,
+            "joints": never if limits.joint_rmse_rad is None else joints_rms > limits.joint_rmse_rad,
+        }
 
     # --- stepping ---
     def _correction(self, actions: np.ndarray) -> np.ndarray:
@@ -143,22 +173,21 @@ class ImitationEnv:
             quat=quat, quat_ref=ref.base_quat[frame], joint_pos=joint_pos, joint_pos_ref=ref.joint_pos[frame],
             contacts=self.contacts, contacts_ref=ref.contacts[frame], action=correction,
             previous_action=self.previous_action, first_step=self.first, max_torque=max_torque, sigmas=self.sigmas,
+            joint_error_kind=self.task.rewards.joint_error, foot_contact_kind=self.task.rewards.foot_contact_match,
         )
         rewards = total_reward(terms, self.task.rewards.weights)
         if self.pca is not None:
             terms["pca"] = self._pca_reward(quat, joint_pos, base_velocity)
             rewards = rewards + self.task.pca.weight * terms["pca"]
-        orientation = orientation_error(quat, ref.base_quat[frame])
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        if self.task.terminations.nonfoot_contact:
-            terminated |= nonfoot > 0
-        if self.task.terminations.orientation_error_rad is not None:
-            terminated |= orientation > self.task.terminations.orientation_error_rad
+        joints_rms = joint_error(joint_pos, ref.joint_pos[frame], "rms")
+        causes = self.terminations(nonfoot, orientation_error(quat, ref.base_quat[frame]), joints_rms)
+        terminated = np.logical_or.reduce(list(causes.values()))
         self.index = self.index + 1
         time_outs = (self.index >= self.max_episode_length) & ~terminated
         info = {
             "terms": terms,
-            "joint_error": np.sqrt(np.mean(np.square(joint_pos - ref.joint_pos[frame]), axis=1)),
+            "joint_error": joints_rms,
+            "terminations": causes,  # cause -> (envs,) bool
             "contact_match": np.all(self.contacts == ref.contacts[frame], axis=1),
             "nonfoot": nonfoot > 0,
             "base_velocity": base_velocity,
@@ -166,6 +195,7 @@ class ImitationEnv:
             "contacts": self.contacts.copy(),  # (envs, 4) feet on the floor
             "feet_pos": feet,  # (envs, 4, 3) world positions of the foot frames
             "frame": frame,
+            "episode_steps": frame - self.start + 1,  # (envs,) policy steps of each copy's episode so far
             "torque": torque,  # (envs, substeps, dof) N m
             "substep_joint_vel": qd_before,  # (envs, substeps, dof) rad/s, the joint velocities the torques act at
         }
@@ -181,13 +211,13 @@ class ImitationEnv:
 
     def _pca_reward(self, quat: np.ndarray, joint_pos: np.ndarray, velocities: np.ndarray) -> np.ndarray:
         """Fill each copy's window with its state; on the window's last step, reward its similarity to the
-        reference's window in PCA space (the reward is 0 on the other steps)."""
+        reference's window in PCA space (the reward is 0 on the other steps, and on windows begun before the episode)."""
         k = self.task.pca.window
         features = motion_features(quat, joint_pos, velocities[:, :3], velocities[:, 3:])
         slot = self.index % k
         self.window[np.arange(self.num_envs), slot] = features
         reward = np.zeros(self.num_envs)
-        full = (slot == k - 1) & (self.index >= k - 1)
+        full = (slot == k - 1) & (self.index - self.start >= k - 1)  # the window holds this episode's steps only
         if full.any():
             ref = self.reference
             starts = self.index[full] - (k - 1)

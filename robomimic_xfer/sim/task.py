@@ -1,17 +1,23 @@
 """The imitation task's configuration: a YAML file validated by this schema (keys documented in docs/train.md).
 
-``default_task.yaml`` beside this file holds the defaults: the paper's reward weights with Opt-Mimic's sigmas.
+Shipped tasks live in ``tasks/`` beside this file and are named by their file stem: ``faithful`` (the default, the
+recipe measured best in docs/train.md) and ``paper`` (the paper's setup: its reward weights with Opt-Mimic's
+sigmas, terminations on non-foot contact only, no reference state initialisation).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from ..yaml_config import load_yaml_model
+from ..yaml_config import ConfigError, describe_validation_error, load_yaml_model, shipped_names, shipped_or_path
+from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
 
-DEFAULT_TASK = Path(__file__).with_name("default_task.yaml")
+TASKS_DIR = Path(__file__).with_name("tasks")
+DEFAULT_TASK_NAME = "faithful"
+REWARD_TERMS = ("orientation", "joints", "foot_contact", "action_difference", "max_torque")
 
 
 class _Strict(BaseModel):
@@ -24,15 +30,34 @@ class Control(_Strict):
     hold_s: float = Field(ge=0)  # s standing in the reference's first pose before an episode starts
 
 
+class Observation(_Strict):
+    reference_frames: int = Field(default=0, ge=0)  # upcoming reference frames (joint targets, contacts) the actor sees
+
+
 class Rewards(_Strict):
     weights: dict[str, float]  # orientation, joints, foot_contact, action_difference, max_torque
     sigmas: dict[str, float]  # orientation (rad), joints (rad), action_difference
     torque_sigma_per_limit: float = Field(gt=0)  # max-torque sigma = this * the robot's torque limit
+    joint_error: Literal[JOINT_ERRORS] = "norm"  # type: ignore[valid-type]  # norm over the joints, or their RMS
+    foot_contact_match: Literal[FOOT_CONTACT_KERNELS] = "all"  # type: ignore[valid-type]  # all four feet, or per foot
+
+    @field_validator("weights")
+    @classmethod
+    def _known_terms(cls, value: dict[str, float]) -> dict[str, float]:
+        unknown = sorted(set(value) - set(REWARD_TERMS))
+        if unknown:
+            raise ValueError(f"unknown reward term(s) {', '.join(unknown)}; expected some of {', '.join(REWARD_TERMS)}")
+        return value
 
 
 class Terminations(_Strict):
     nonfoot_contact: bool  # end the episode when a non-foot part touches the floor
     orientation_error_rad: float | None = Field(default=None, gt=0)  # end it past this orientation error
+    joint_rmse_rad: float | None = Field(default=None, gt=0)  # end it past this RMS joint angle error
+
+    def off(self) -> "Terminations":
+        """The same with every termination disabled (evaluation plays whole references)."""
+        return Terminations(nonfoot_contact=False)
 
 
 class PCAReward(_Strict):
@@ -64,6 +89,7 @@ class PPO(_Strict):
 
 class TaskConfig(_Strict):
     control: Control
+    observation: Observation = Observation()
     rewards: Rewards
     terminations: Terminations
     reference_state_init: bool  # start episodes at a random reference frame (Opt-Mimic's RSI; the paper: off)
@@ -72,5 +98,34 @@ class TaskConfig(_Strict):
     threads: int = Field(gt=0)
 
 
-def load_task(path: str | Path | None = None) -> TaskConfig:
-    return load_yaml_model(Path(path) if path else DEFAULT_TASK, TaskConfig)
+def shipped_tasks() -> list[str]:
+    return shipped_names(TASKS_DIR)
+
+
+def task_path(name_or_path: str | Path | None = None) -> Path:
+    """The YAML of a shipped task by name (default: ``faithful``), or the task YAML path given."""
+    return shipped_or_path(name_or_path or DEFAULT_TASK_NAME, TASKS_DIR, "task")
+
+
+def load_task(name_or_path: str | Path | None = None) -> TaskConfig:
+    return load_yaml_model(task_path(name_or_path), TaskConfig)
+
+
+def with_overrides(task: TaskConfig, overrides: dict[str, Any], source: str = "overrides") -> TaskConfig:
+    """``task`` with dotted keys replaced (``{"terminations.joint_rmse_rad": null}``), validated again; an unknown
+    key or a bad value is an error naming ``source`` and the key."""
+    data = task.model_dump()
+    for dotted, value in overrides.items():
+        *parents, leaf = dotted.split(".")
+        node = data
+        for part in parents:
+            if not isinstance(node.get(part), dict):
+                raise ConfigError(f"{source}: {dotted}: unknown task key")
+            node = node[part]
+        if leaf not in node and not (parents and parents[-1] in ("weights", "sigmas")):
+            raise ConfigError(f"{source}: {dotted}: unknown task key")
+        node[leaf] = value
+    try:
+        return TaskConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(describe_validation_error(Path(source), exc)) from exc

@@ -1,8 +1,9 @@
 """``xfer train``: PPO (rsl-rl-lib) on a retargeted motion, into a run directory.
 
 A run directory holds ``config.json`` (robot, motion, task and PPO settings, seed, toolkit version, machine),
-``metrics.jsonl`` (one line per iteration: reward terms, tracking, losses, timings), ``checkpoints/model_<it>.pt``,
-``pca.json`` when the PCA reward is on, and ``policy.pt`` (TorchScript, deterministic actor) when training ends.
+``metrics.jsonl`` (one line per iteration: reward terms, tracking, termination causes, episode lengths, losses,
+timings), ``checkpoints/model_<it>.pt``, ``pca.json`` when the PCA reward is on, ``snapshots/policy_<M>min.pt``
+when asked for, and ``policy.pt`` (TorchScript, deterministic actor) when training ends.
 """
 
 from __future__ import annotations
@@ -39,6 +40,24 @@ class TrainRequest:
     resume: Path | None = None
     budget_s: float | None = None  # stop after this much wall time, whatever the iteration count
     record: bool = True  # log the metrics live to a Rerun recording, ``run_dir/training.rrd``
+    snapshot_minutes: tuple[float, ...] = ()  # also export the policy after these many minutes of training
+
+
+def snapshot_path(run_dir: Path, minutes: float) -> Path:
+    """Where a run keeps the policy exported after ``minutes`` of training (``TrainRequest.snapshot_minutes``)."""
+    return run_dir / "snapshots" / f"policy_{minutes:g}min.pt"
+
+
+UNBOUNDED_ITERATIONS = 10**9  # the iteration limit of a run bounded by wall time alone
+
+
+def with_budget(task: TaskConfig, iterations: int | None, minutes: float | None, envs: int | None = None) -> tuple[TaskConfig, float | None]:
+    """The task with its PPO limits set, and the wall-time budget (s): ``minutes`` alone trains for that long,
+    ``iterations`` alone for that many iterations, both stop at whichever comes first, neither keeps the task's."""
+    if iterations is None and minutes is not None:
+        iterations = UNBOUNDED_ITERATIONS
+    update = {key: value for key, value in {"iterations": iterations, "envs": envs}.items() if value is not None}
+    return task.model_copy(update={"ppo": task.ppo.model_copy(update=update)}), None if minutes is None else 60.0 * minutes
 
 
 def rsl_config(task: TaskConfig) -> dict:
@@ -93,6 +112,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     checkpoint = _check_resume(request, sim.morphology.robot)
     pca = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints) if task.pca.enabled else None
     torch.manual_seed(request.seed)
+    torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
     env = RslImitationEnv(ImitationEnv(sim, reference, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
     run_dir = request.run_dir
     (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
@@ -117,6 +137,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     started = time.perf_counter()
     total = task.ppo.iterations
     observations = env.get_observations()
+    pending_snapshots = sorted(request.snapshot_minutes)
     runner.alg.train_mode()
     for iteration in range(start_iteration, start_iteration + total):
         tick = time.perf_counter()
@@ -140,6 +161,11 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         runner.current_learning_iteration = iteration
         if done % task.ppo.save_interval == 0 or done == total:
             runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
+        for minutes in pending_snapshots[:]:
+            if line["elapsed_s"] >= 60.0 * minutes:
+                path = snapshot_path(run_dir, minutes)
+                runner.export_policy_to_jit(str(path.parent), path.name)
+                pending_snapshots.remove(minutes)
         if progress is not None:
             progress(done, total, line)
         if request.budget_s is not None and line["elapsed_s"] >= request.budget_s:

@@ -40,9 +40,13 @@ class RslImitationEnv(VecEnv):
             "track/nonfoot_contact": float(info["nonfoot"].mean()),
             "track/forward_mps": float(info["base_velocity"][:, 0].mean()),
         }
+        log |= {f"termination/{cause}": float(value.mean()) for cause, value in info["terminations"].items()}
+        ended = terminated | time_outs
+        if ended.any():
+            log["episode/length_s"] = float(info["episode_steps"][ended].mean() / self.env.reference.fps)
         for key, value in log.items():
             self.stats.setdefault(key, []).append(value)
-        dones = torch.as_tensor(terminated | time_outs)
+        dones = torch.as_tensor(ended)
         extras = {"time_outs": torch.as_tensor(time_outs), "log": {}}
         return self.get_observations(), torch.as_tensor(rewards, dtype=torch.float32), dones, extras
 

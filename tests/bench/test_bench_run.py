@@ -13,7 +13,7 @@ from robomimic_xfer.bench.leaderboard import check_tables
 from robomimic_xfer.bench.runner import BenchProgress, run_suite
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
-from robomimic_xfer.sim.task import DEFAULT_TASK
+from robomimic_xfer.sim.task import task_path
 from robomimic_xfer.yaml_config import ConfigError
 from tests.bench.conftest import write_suite
 
@@ -64,9 +64,9 @@ def test_local_ray_end_to_end(tmp_path):
 def test_failures_and_bad_requests_are_reported(tmp_path):
     with pytest.raises(ConfigError, match=r"tiny.yaml: motions.0: no raw motion labelled 'moonwalk' .*labels there: bound forward slowly"):
         run_suite(write_suite(tmp_path, motions=["moonwalk"]), tmp_path / "bench")
-    with pytest.raises(ConfigError, match=r"tiny.yaml: task: .*missing-task.yaml: cannot read"):
+    with pytest.raises(ConfigError, match=r"tiny.yaml: method .*: task: .*missing-task.yaml: cannot read"):
         write_suite(tmp_path, task="missing-task.yaml")
-    task = yaml.safe_load(DEFAULT_TASK.read_text())
+    task = yaml.safe_load(task_path().read_text())
     task["ppo"]["activation"] = "sparkle"  # valid YAML, fails when the PPO cells build their networks
     (tmp_path / "task.yaml").write_text(yaml.safe_dump(task))
     broken = write_suite(tmp_path, task="task.yaml")

@@ -7,7 +7,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from robomimic_xfer.bench.leaderboard import check_tables, leaderboard_document, render_markdown, write_tables
+from robomimic_xfer.bench.leaderboard import WORSE_MARK, check_tables, leaderboard_document, render_markdown, write_tables
 from robomimic_xfer.bench.suite import cells
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
@@ -90,3 +90,20 @@ def test_committed_tables_are_current():
     committed = [load_suite(name) for name in list_suites() if load_suite(name).json_path.is_file()]
     assert committed, "no committed leaderboard tables"
     assert [problem for loaded in committed for problem in check_tables(loaded)] == []
+
+
+def test_rows_worse_than_open_loop_are_marked_and_flagged_replays_named(tiny_suite):
+    results = fake_results(tiny_suite, NONFOOT)
+    for result in results:
+        if result["cell"]["method"]["name"] == "PPO (mask)":
+            result["worse_than_open_loop"] = ["joint_rmse_rad"]
+        elif result["training"] is not None:
+            result["worse_than_open_loop"] = []
+        result["replay"] = {"recorded_forward_mps": 0.34, "simulated_forward_mps": 0.27, "forward_correlation": -0.51,
+                            "flags": ["velocity_mismatch"]}
+    markdown = render_markdown(leaderboard_document(tiny_suite, results))
+    rows = [line for line in markdown.splitlines() if line.startswith("| ")]
+    assert any(row.startswith(f"| PPO (mask) {WORSE_MARK} |") for row in rows)
+    assert any(row.startswith("| PPO + PCA (mask) |") for row in rows)  # tracks at least as well: unmarked
+    assert f"{WORSE_MARK} PPO (mask) tracks worse than open loop on the same reference: trot forward slowly, seed 0: joint RMSE." in markdown
+    assert "correlation -0.51. **Flagged: the replay does not follow its record (velocity_mismatch)" in markdown

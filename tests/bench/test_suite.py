@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from robomimic_xfer.bench.cell import cell_job
 from robomimic_xfer.bench.suite import cells, list_suites, load_suite
 from robomimic_xfer.yaml_config import ConfigError
 
@@ -50,3 +51,21 @@ def test_bad_suites_are_named(tmp_path, changes, message):
 def test_unknown_suite_lists_the_shipped_ones():
     with pytest.raises(ConfigError, match="no suite 'nope'; shipped suites: .*smoke"):
         load_suite("nope")
+
+
+def test_methods_name_their_task_and_overrides(tmp_path):
+    methods = [
+        {"name": "paper", "retarget": "mask", "policy": "ppo", "task": "paper"},
+        {"name": "faithful, gamma 0.99", "retarget": "mask", "policy": "ppo", "overrides": {"ppo.gamma": 0.99}},
+        {"name": "faithful", "retarget": "mask", "policy": "ppo"},
+    ]
+    loaded = write_suite(tmp_path, methods=methods)
+    paper, slow, faithful = (loaded.task(method) for method in loaded.suite.methods)
+    assert paper.rewards.joint_error == "norm" and not paper.reference_state_init
+    assert slow.ppo.gamma == 0.99 and faithful.ppo.gamma != 0.99 and slow.rewards == faithful.rewards
+    jobs = [cell_job(loaded, cell, "id", tmp_path / "store", tmp_path / "out", 1) for cell in cells(loaded.suite)]
+    assert len({job["digest"] for job in jobs}) == 3 and jobs[1]["task"]["ppo"]["gamma"] == 0.99
+    with pytest.raises(ConfigError, match=r"tiny.yaml: method 'x': task: .*ppo.gama: unknown task key"):
+        write_suite(tmp_path, methods=[{"name": "x", "retarget": "mask", "policy": "ppo", "overrides": {"ppo.gama": 1}}])
+    with pytest.raises(ConfigError, match=r"tiny.yaml: method 'x': task: no task 'fast'"):
+        write_suite(tmp_path, methods=[{"name": "x", "retarget": "mask", "policy": "ppo", "task": "fast"}])

@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
-from robomimic_xfer.evaluate.metrics import METRICS
+from robomimic_xfer.evaluate.metrics import METRICS, TRACKING, worse_than
+from robomimic_xfer.evaluate.report import open_loop_warning
 from robomimic_xfer.sim.task import load_task
 from robomimic_xfer.yaml_config import ConfigError
 
@@ -47,6 +48,9 @@ def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tiny_run
     assert result["subject"] == "policy" and result["run_dir"] == str(run)
     assert result["training"]["iterations"] == 2 and result["training"]["env_steps"] == 2 * 8 * 4
     assert result["training"]["wall_s"] > 0 and result["training"]["machine"]["threads"] == load_task().threads
+    baseline = evaluate_open_loop(store, "solo8", motion_id, SHORT, load_task())["metrics"]
+    assert result["open_loop"] == {key: baseline[key] for key in TRACKING}
+    assert result["worse_than_open_loop"] == worse_than(result["metrics"], baseline)
     protocol = tmp_path / "protocol.yaml"
     protocol.write_text("seeds: [0]\njoint_noise_rad: 0.0\ngain_scales: [1.0]\nfall_height_fraction: 0.5\nfall_tilt_rad: 1.0\n")
     runner = CliRunner()
@@ -54,6 +58,7 @@ def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tiny_run
     assert outcome.exit_code == 0, outcome.output
     written = json.loads((run / "eval.json").read_text())
     assert written["protocol"]["joint_noise_rad"] == 0.0 and written["metrics"]["contact_match"] >= 0
+    assert ("tracks worse than open loop" in outcome.output) == bool(written["worse_than_open_loop"])
     baseline = tmp_path / "baseline.json"
     outcome = runner.invoke(app, ["eval", "--baseline", "open-loop", "--robot", "solo8", "--motion", motion_id,
                                   "--protocol", str(protocol), "--out", str(baseline), "--store", str(store.root)])
@@ -75,3 +80,14 @@ def test_bad_runs_and_requests_are_named(solo8_motion, tmp_path):
     runner = CliRunner()
     outcome = runner.invoke(app, ["eval", "--store", str(store.root)])
     assert outcome.exit_code == 1 and "either RUN_DIR or --baseline" in str(outcome.exception)
+
+
+def test_worse_than_open_loop_follows_each_metrics_direction():
+    baseline = {"joint_rmse_rad": 0.2, "contact_match": 0.7, "dtw_joint_rad": 0.19}
+    assert worse_than({"joint_rmse_rad": 0.1, "contact_match": 0.9, "dtw_joint_rad": 0.1}, baseline) == []
+    assert worse_than({"joint_rmse_rad": 0.3, "contact_match": 0.6, "dtw_joint_rad": 0.1}, baseline) == ["joint_rmse_rad", "contact_match"]
+    assert worse_than({"joint_rmse_rad": 0.2, "contact_match": 0.7, "dtw_joint_rad": None}, baseline) == []  # ties are not worse
+    result = {"metrics": {"joint_rmse_rad": 0.3, "contact_match": 0.6}, "open_loop": baseline, "worse_than_open_loop": ["joint_rmse_rad", "contact_match"]}
+    assert open_loop_warning(result) == ("tracks worse than open loop on the same reference: joint RMSE 0.300 against 0.200, "
+                                         "contact match 60.0 against 70.0")
+    assert open_loop_warning(result | {"worse_than_open_loop": []}) is None

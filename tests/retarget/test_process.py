@@ -7,7 +7,8 @@ import pytest
 
 from robomimic_xfer.canonical import LEGS
 from robomimic_xfer.errors import XferError
-from robomimic_xfer.retarget.pipeline import processed_motion
+from robomimic_xfer.retarget.pipeline import processed_motion, retarget_many, source_replay
+from robomimic_xfer.retarget.quality import MIN_FORWARD_CORRELATION, flags
 from tests.retarget.conftest import by_label
 
 
@@ -21,9 +22,24 @@ def test_replayed_go1_trots_like_the_recorded_one(processed_store, label, sign):
     assert quality["nonfoot_contact_fraction"] < 0.05
 
 
-def test_a_bound_is_judged_by_its_mean_speed(processed_store):
+def test_a_bound_is_judged_by_its_mean_speed_and_flagged_out_of_phase(processed_store):
     quality = by_label(processed_store, "bound forward slowly").quality
     assert quality["simulated_forward_mps"] == pytest.approx(quality["recorded_forward_mps"], abs=0.1)
+    assert quality["forward_correlation"] < MIN_FORWARD_CORRELATION and quality["flags"] == ["velocity_mismatch"]
+
+
+def test_retargeted_motions_carry_their_source_replay(work_store):
+    bound = by_label(work_store, "bound forward slowly")
+    (solo8,) = retarget_many(work_store, "solo8", "mask", [bound.motion_id])
+    replay = source_replay(work_store, solo8.motion_id)
+    assert replay["motion_id"] == bound.motion_id and replay["flags"] == ["velocity_mismatch"]
+    assert replay["forward_correlation"] == bound.quality["forward_correlation"]
+    assert source_replay(work_store, bound.provenance.parent_id) is None  # a raw motion has no replay
+
+
+def test_velocity_mismatch_is_flagged_from_the_correlation():
+    assert flags({"forward_correlation": 0.49}) == ["velocity_mismatch"]
+    assert flags({"forward_correlation": 0.5, "foot_slide_mps": 0.2}) == ["slides"]
 
 
 def test_processed_motion_has_the_papers_38_columns_plus_base_position(processed_store):

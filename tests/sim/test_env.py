@@ -9,14 +9,15 @@ import pytest
 from robomimic_xfer.ingest import ingest
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_motion
 from robomimic_xfer.robots import load_sim_model
-from robomimic_xfer.sim.env import ImitationEnv
+from robomimic_xfer.sim.env import RESET_FOOT_MARGIN_M, TERMINATIONS, ImitationEnv
 from robomimic_xfer.sim.pca import fit_motion_pca, motion_features
 from robomimic_xfer.sim.reference import reference_from_motion
 from robomimic_xfer.sim.task import load_task
 from robomimic_xfer.store import MotionStore
 from tests.robots.test_morphology import SHIPPED
 
-TASK = load_task()
+TASK = load_task()  # the default, faithful task
+PAPER = load_task("paper")
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,8 @@ def test_every_robot_resets_and_steps_without_nan(trot, robot):
     sim, reference = _reference(trot, robot)
     env = ImitationEnv(sim, reference, TASK, envs=4, seed=1)
     actor, privileged = env.observations()
-    assert actor.shape == (4, 4 + 2 * sim.morphology.dof + 2)
+    upcoming = TASK.observation.reference_frames * (sim.morphology.dof + 4)
+    assert actor.shape == (4, 4 + 2 * sim.morphology.dof + 2 + upcoming)
     rng = np.random.default_rng(0)
     for _ in range(30):
         rewards, terminated, time_outs, info = env.step(rng.normal(0, 1, (4, env.num_actions)))
@@ -48,13 +50,26 @@ def test_every_robot_resets_and_steps_without_nan(trot, robot):
 
 def test_solo8_observation_is_the_papers_22_values(trot):
     sim, reference = _reference(trot, "solo8")
-    env = ImitationEnv(sim, reference, TASK, envs=2)
+    env = ImitationEnv(sim, reference, PAPER, envs=2)
     assert env.observations()[0].shape == (2, 22) and env.num_actions == 8
+
+
+def test_upcoming_reference_frames_are_observed(trot):
+    sim, reference = _reference(trot, "solo8")
+    task = PAPER.model_copy(update={"observation": PAPER.observation.model_copy(update={"reference_frames": 3})})
+    env = ImitationEnv(sim, reference, task, envs=2)
+    env.index[:] = [10, reference.frames - 2]
+    upcoming = env.observations()[0][:, 22:]
+    assert upcoming.shape == (2, 3 * (8 + 4))
+    np.testing.assert_allclose(upcoming[0, :24], reference.joint_pos[10:13].reshape(-1))
+    np.testing.assert_array_equal(upcoming[0, 24:], reference.contacts[10:13].reshape(-1))
+    last = reference.frames - 1  # past the end, the last frame repeats
+    np.testing.assert_allclose(upcoming[1, :24], reference.joint_pos[[last - 1, last, last]].reshape(-1))
 
 
 def test_zero_correction_reproduces_open_loop_playback_exactly(trot):
     sim, reference = _reference(trot, "solo8")
-    quiet = TASK.model_copy(update={"terminations": TASK.terminations.model_copy(update={"nonfoot_contact": False, "orientation_error_rad": None})})
+    quiet = PAPER.model_copy(update={"terminations": PAPER.terminations.off()})
     env = ImitationEnv(sim, reference, quiet, envs=2)
     data = mujoco.MjData(sim.model)
     mujoco.mj_setState(sim.model, data, env.initial_state, env.batch.spec)
@@ -71,28 +86,73 @@ def test_zero_correction_reproduces_open_loop_playback_exactly(trot):
 
 def test_terminations_and_time_outs(trot):
     sim, reference = _reference(trot, "solo8")
-    env = ImitationEnv(sim, reference, TASK, envs=2)
+    env = ImitationEnv(sim, reference, PAPER, envs=2)
     ended = np.zeros(2, dtype=bool)
     for _ in range(reference.frames):
         _, terminated, time_outs, info = env.step(np.zeros((2, env.num_actions)))
         ended |= terminated
         assert not (terminated & time_outs).any()
         assert not (info["nonfoot"] & ~terminated).any()  # a knee on the floor ends the episode
+        np.testing.assert_array_equal(info["terminations"]["nonfoot_contact"], info["nonfoot"])
     assert ended.any()  # open loop, Solo8's knees touch the floor on this reference
 
 
-def test_reference_state_init_starts_at_random_frames(trot):
+@pytest.mark.parametrize(
+    ("limits", "expected"),
+    [
+        ({"nonfoot_contact": True}, {"nonfoot_contact": [True, False, False, False]}),
+        ({"nonfoot_contact": False, "orientation_error_rad": 0.35}, {"orientation": [False, True, False, False]}),
+        ({"nonfoot_contact": False, "joint_rmse_rad": 0.25}, {"joints": [False, False, True, False]}),
+        ({"nonfoot_contact": True, "orientation_error_rad": 0.35, "joint_rmse_rad": 0.25},
+         {"nonfoot_contact": [True, False, False, False], "orientation": [False, True, False, False], "joints": [False, False, True, False]}),
+        ({"nonfoot_contact": False}, {}),
+    ],
+)
+def test_each_termination_fires_on_its_own_cause_only(trot, limits, expected):
     sim, reference = _reference(trot, "solo8")
+    task = TASK.model_copy(update={"terminations": TASK.terminations.model_validate(limits)})
+    env = ImitationEnv(sim, reference, task, envs=4)
+    # copy 0: a knee on the floor; 1: tilted 0.4 rad; 2: joints 0.3 rad RMS off; 3: tracking within every bound
+    causes = env.terminations(nonfoot=np.array([1, 0, 0, 0]), orientation=np.array([0.0, 0.4, 0.1, 0.34]),
+                              joints_rms=np.array([0.0, 0.1, 0.3, 0.24]))
+    assert list(causes) == list(TERMINATIONS)
+    for cause in TERMINATIONS:
+        np.testing.assert_array_equal(causes[cause], expected.get(cause, [False] * 4), err_msg=cause)
+    env.batch.close()
+
+
+def test_tracking_failure_ends_the_episode_in_a_step(trot):
+    sim, reference = _reference(trot, "solo8")
+    task = PAPER.model_copy(update={"terminations": PAPER.terminations.off().model_copy(update={"joint_rmse_rad": 0.25})})
+    env = ImitationEnv(sim, reference, task, envs=2)
+    actions = np.zeros((2, env.num_actions))
+    actions[0] = 3.0  # tanh(3) * 0.5 rad: every target 0.5 rad off the reference
+    for _ in range(10):
+        _, terminated, _, info = env.step(actions)
+        if terminated[0]:
+            break
+    assert terminated[0] and info["terminations"]["joints"][0] and info["joint_error"][0] > 0.25
+    assert not terminated[1]
+
+
+@pytest.mark.parametrize("robot", ["solo8", "anymal"])
+def test_reference_state_init_starts_at_random_frames_feet_on_the_floor(trot, robot):
+    sim, reference = _reference(trot, robot)
     env = ImitationEnv(sim, reference, TASK.model_copy(update={"reference_state_init": True}), envs=16, seed=3)
     assert len(set(env.index.tolist())) > 4
     joints = env.states[:, env.batch.qpos][:, sim.qpos_index]
     np.testing.assert_allclose(joints, reference.joint_pos[env.index])
+    np.testing.assert_allclose(env.states[:, env.batch.qpos][:, 3:7], reference.base_quat[env.index])
+    for state in env.states:  # the mask reference keeps the Go1's height; each start is put down on its own feet
+        lowest = env.batch.probe(state).xpos[env.foot_bodies][:, 2].min() - sim.morphology.foot_radius
+        assert lowest == pytest.approx(RESET_FOOT_MARGIN_M, abs=1e-9)
+    env.batch.close()
 
 
 def test_pca_term_comes_every_window(trot):
     sim, reference = _reference(trot, "solo8")
     pca = fit_motion_pca([motion_features(reference.base_quat, reference.joint_pos, reference.base_lin_vel, reference.base_ang_vel)])
-    task = TASK.model_copy(update={"pca": TASK.pca.model_copy(update={"enabled": True})})
+    task = PAPER.model_copy(update={"pca": PAPER.pca.model_copy(update={"enabled": True})})
     env = ImitationEnv(sim, reference, task, envs=2, pca=pca)
     values = [env.step(np.zeros((2, env.num_actions)))[3]["terms"]["pca"][0] for _ in range(32)]
     nonzero = [i for i, value in enumerate(values) if value > 0]

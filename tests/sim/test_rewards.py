@@ -58,3 +58,31 @@ def test_pca_reward_is_one_for_the_reference_and_falls_with_distance():
     assert (shifted < 1.0).all()
     with pytest.raises(ValueError, match="16 frames long"):
         fit_motion_pca([trajectory[:10]], window=16)
+
+
+def _terms(joint_error_kind="norm", foot_contact_kind="all"):
+    return reward_terms(
+        quat=np.array([_quat_z(0.0)]), quat_ref=np.array([_quat_z(0.0)]),
+        joint_pos=np.array([[0.3, 0.4, 0.0, 0.0]]), joint_pos_ref=np.zeros((1, 4)),
+        contacts=np.array([[True, False, True, True]]), contacts_ref=np.array([[True, True, True, True]]),
+        action=np.zeros((1, 4)), previous_action=np.zeros((1, 4)), first_step=np.array([True]),
+        max_torque=np.array([0.0]), sigmas=SIGMAS, joint_error_kind=joint_error_kind, foot_contact_kind=foot_contact_kind,
+    )
+
+
+def test_rms_joint_kernel_is_the_root_mean_square_of_the_joint_errors():
+    rms = math.sqrt((0.3**2 + 0.4**2) / 4)  # 0.25 rad over 4 joints
+    assert _terms("rms")["joints"][0] == pytest.approx(math.exp(-rms**2 / (2 * 0.3**2)))
+    assert _terms("norm")["joints"][0] == pytest.approx(math.exp(-0.5**2 / (2 * 0.3**2)))
+
+
+def test_per_foot_contact_counts_the_feet_that_match():
+    assert _terms(foot_contact_kind="per_foot")["foot_contact"][0] == pytest.approx(0.75)
+    assert _terms(foot_contact_kind="all")["foot_contact"][0] == 0.0
+
+
+def test_unknown_kernels_are_refused():
+    with pytest.raises(ValueError, match="expected one of norm, rms"):
+        _terms("max")
+    with pytest.raises(ValueError, match="expected one of all, per_foot"):
+        _terms(foot_contact_kind="most")

@@ -12,8 +12,8 @@ from typer.testing import CliRunner
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.pipeline import retarget_many
-from robomimic_xfer.sim.task import DEFAULT_TASK, load_task
-from robomimic_xfer.train.runner import TrainRequest, train
+from robomimic_xfer.sim.task import load_task, task_path, with_overrides
+from robomimic_xfer.train.runner import UNBOUNDED_ITERATIONS, TrainRequest, snapshot_path, train, with_budget
 from robomimic_xfer.yaml_config import ConfigError
 from tests.conftest import tiny_task
 
@@ -28,10 +28,12 @@ def test_two_iterations_checkpoint_resume_and_export(solo8_motion, tmp_path):
     lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert [line["iteration"] for line in lines] == [0, 1]
     assert {"reward/orientation", "reward/foot_contact", "track/contact_match", "loss/surrogate"} <= set(lines[0])
+    assert {"termination/nonfoot_contact", "termination/orientation", "termination/joints"} <= set(lines[0])
     config = json.loads((run / "config.json").read_text())
-    assert config["robot"] == "solo8" and config["observation_size"] == 22 and config["task"]["ppo"]["envs"] == 4
+    size = 22 + TINY.observation.reference_frames * (8 + 4)
+    assert config["robot"] == "solo8" and config["observation_size"] == size and config["task"]["ppo"]["envs"] == 4
     policy = torch.jit.load(str(policy_path))
-    assert policy(torch.zeros(3, 22)).shape == (3, 8)
+    assert policy(torch.zeros(3, size)).shape == (3, 8)
     train(TrainRequest("solo8", motion_id, TINY, run, resume=run), store)
     iterations = [json.loads(line)["iteration"] for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert iterations == [0, 1, 2, 3]  # resumed after the last checkpoint
@@ -47,7 +49,7 @@ def test_bad_requests_fail_before_training(solo8_motion, tmp_path):
     (anymal,) = retarget_many(store, "anymal_c", "mask", [store.row(motion_id)["parent_id"]])
     with pytest.raises(XferError, match="trained for robot 'solo8', not 'anymal_c'"):
         train(TrainRequest("anymal_c", anymal.motion_id, TINY, tmp_path / "b", resume=run), store)
-    broken = yaml.safe_load(DEFAULT_TASK.read_text())
+    broken = yaml.safe_load(task_path().read_text())
     broken["ppo"]["learning_rat"] = 1.0
     path = tmp_path / "task.yaml"
     path.write_text(yaml.safe_dump(broken))
@@ -62,3 +64,55 @@ def test_train_command_retargets_first_and_writes_a_run(solo8_motion, tmp_path):
                                       "--run-dir", str(tmp_path / "cli-run"), "--store", str(store.root)])
     assert result.exit_code == 0, result.output
     assert (tmp_path / "cli-run" / "policy.pt").exists() and "trained solo8" in result.output
+
+
+def test_minutes_alone_train_for_that_long_and_with_iterations_whichever_comes_first():
+    task = load_task()
+    bounded, budget = with_budget(task, None, 5.0)
+    assert bounded.ppo.iterations == UNBOUNDED_ITERATIONS and budget == 300.0
+    bounded, budget = with_budget(task, 40, 5.0)
+    assert bounded.ppo.iterations == 40 and budget == 300.0
+    bounded, budget = with_budget(task, 40, None, envs=8)
+    assert bounded.ppo.iterations == 40 and bounded.ppo.envs == 8 and budget is None
+    assert with_budget(task, None, None) == (task, None)
+
+
+def test_a_time_budget_stops_training_and_exports_snapshots(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    task, budget = with_budget(TINY, None, 0.05)  # 3 s, iterations unbounded
+    run = tmp_path / "timed"
+    train(TrainRequest("solo8", motion_id, task, run, budget_s=budget, record=False, snapshot_minutes=(0.01,)), store)
+    lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    assert len(lines) > 2 and lines[-1]["elapsed_s"] >= 3.0 and lines[-2]["elapsed_s"] < 3.0
+    assert snapshot_path(run, 0.01).is_file() and (run / "policy.pt").is_file()
+
+
+def test_shipped_tasks_paper_and_faithful():
+    paper, faithful = load_task("paper"), load_task()
+    assert paper.rewards.weights == {"orientation": 0.2, "joints": 0.2, "foot_contact": 0.3, "action_difference": 0.2, "max_torque": 0.1}
+    assert paper.rewards.sigmas == {"orientation": 0.14, "joints": 0.3, "action_difference": 0.35}
+    assert (paper.rewards.joint_error, paper.rewards.foot_contact_match, paper.observation.reference_frames) == ("norm", "all", 0)
+    assert not paper.reference_state_init and paper.terminations.joint_rmse_rad is None
+    assert faithful.reference_state_init and faithful.terminations.joint_rmse_rad is not None
+    with pytest.raises(ConfigError, match="no task 'fast'; shipped tasks: faithful, paper"):
+        load_task("fast")
+
+
+def test_task_overrides_are_validated_by_key():
+    task = with_overrides(load_task(), {"terminations.joint_rmse_rad": None, "rewards.sigmas.joints": 0.2, "ppo.gamma": 0.9})
+    assert task.terminations.joint_rmse_rad is None and task.rewards.sigmas["joints"] == 0.2 and task.ppo.gamma == 0.9
+    with pytest.raises(ConfigError, match="suite.yaml: ppo.gama: unknown task key"):
+        with_overrides(load_task(), {"ppo.gama": 0.9}, "suite.yaml")
+    with pytest.raises(ConfigError, match="suite.yaml: ppo.gamma: Input should be less than or equal to 1"):
+        with_overrides(load_task(), {"ppo.gamma": 2.0}, "suite.yaml")
+    with pytest.raises(ConfigError, match="rewards.weights: Value error, unknown reward term.s. speed"):
+        with_overrides(load_task(), {"rewards.weights.speed": 1.0})
+
+
+def test_train_command_takes_a_shipped_task_by_name(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    result = CliRunner().invoke(app, ["train", "--robot", "solo8", "--motion", motion_id, "--task", "paper", "--iterations", "1",
+                                      "--envs", "4", "--no-record", "--run-dir", str(tmp_path / "paper"), "--store", str(store.root)])
+    assert result.exit_code == 0, result.output
+    config = json.loads((tmp_path / "paper" / "config.json").read_text())
+    assert config["task"]["rewards"]["weights"]["action_difference"] == 0.2 and config["observation_size"] == 22

@@ -1,8 +1,12 @@
-# The imitation task (docs/train.md documents every key). Copy it and pass --task to change anything.
+# The paper's task (`--task paper`): its reward weights with Opt-Mimic's sigmas, the paper's observation, episodes
+# ended on non-foot contact (and a 1 rad orientation error), no reference state initialisation. docs/train.md
+# documents every key.
 control:
   action_scale: 0.5          # rad; REFERENCE.md section 7: 0.5 tracked joints best
   velocity_scale: 0.0        # rad/s; Opt-Mimic corrects angles only; > 0 also corrects velocities (eq. 1)
   hold_s: 2.0                # s standing in the reference's first pose before an episode
+observation:
+  reference_frames: 0        # eq. 3: no upcoming reference frames, the phase only
 rewards:
   weights:                   # the paper, section IV-B
     orientation: 0.2
@@ -15,9 +19,12 @@ rewards:
     joints: 0.3
     action_difference: 0.35
   torque_sigma_per_limit: 1.111   # Opt-Mimic's 3.0 Nm for Solo8's 2.7 Nm limit
+  joint_error: norm          # the norm over all joints (eq. 5)
+  foot_contact_match: all    # 1 when all four feet match
 terminations:
   nonfoot_contact: true      # as Opt-Mimic; REFERENCE.md section 7: this is what removes the knee contacts
   orientation_error_rad: 1.0
+  joint_rmse_rad: null
 reference_state_init: false  # the paper turned it off
 pca:
   enabled: false             # --pca turns it on
