@@ -2,9 +2,10 @@
 description: >
   Go1 to Solo8, the paper's experiment (section IV): the SayTap trot forward, trot backward and bound forward
   episodes of the bundled sample (the sample has no bound backward) on Solo8, retargeted by the paper's DoF mask
-  and by our foot-trajectory IK, played open loop and tracked by residual PPO policies (with and without the PCA
-  motion reward). One training seed per cell on a fixed wall-clock budget, so the numbers are for these 2-core
-  machines and a short budget, not the paper's 80M steps.
+  and by our foot-trajectory IK, played open loop and tracked by residual PPO policies: the default `faithful`
+  task (with and without the PCA motion reward) and, for comparison, the paper's own task (`--task paper`). One
+  training seed per cell on a fixed wall-clock budget, so the numbers are for these 2-core machines and a short
+  budget, not the paper's 80M steps.
 dataset: sample
 motions: [trot forward slowly, trot backward slowly, bound forward slowly]
 robots: [solo8]
@@ -14,6 +15,7 @@ methods:
   - {name: PPO (mask), retarget: mask, policy: ppo}
   - {name: PPO + PCA (mask), retarget: mask, policy: ppo, pca: true}
   - {name: PPO (ik), retarget: ik, policy: ppo}
+  - {name: PPO paper task (mask), retarget: mask, policy: ppo, task: paper}
 seeds: [0]
 budget:
   minutes: 6

@@ -19,10 +19,10 @@ methods:
     retarget: mask
     policy: ppo
     overrides: {reference_state_init: false}
-  - name: faithful, paper's reward kernels
+  - name: faithful, RMS joint and per-foot contact kernels
     retarget: mask
     policy: ppo
-    overrides: {rewards.joint_error: norm, rewards.sigmas.joints: 0.3, rewards.foot_contact_match: all}
+    overrides: {rewards.joint_error: rms, rewards.sigmas.joints: 0.15, rewards.foot_contact_match: per_foot}
   - name: faithful, no reference frames observed
     retarget: mask
     policy: ppo

@@ -14,13 +14,13 @@ rewards:
     foot_contact: 0.3
     action_difference: 0.1
     max_torque: 0.1
-  sigmas:
-    orientation: 0.14        # rad, Opt-Mimic's
-    joints: 0.15             # rad of RMS joint error (Opt-Mimic's 0.3 is of the norm over all joints)
+  sigmas:                    # Opt-Mimic's
+    orientation: 0.14
+    joints: 0.3
     action_difference: 0.35
   torque_sigma_per_limit: 1.111
-  joint_error: rms           # the same kernel for 8 and 12 joints
-  foot_contact_match: per_foot
+  joint_error: norm          # the paper's kernels: they tracked better than rms (sigma 0.15) and per_foot (docs/train.md)
+  foot_contact_match: all
 terminations:
   nonfoot_contact: true      # what removes the knee contacts (REFERENCE.md section 7)
   orientation_error_rad: 0.35  # Opt-Mimic's 2.5 sigma: tracking failures end the episode
