@@ -180,7 +180,7 @@ def train(
 
     from .robots import load_morphology
     from .sim.task import load_task
-    from .train.runner import TrainRequest, train as run_training, with_budget
+    from .train.runner import UNBOUNDED_ITERATIONS, TrainRequest, train as run_training, with_budget
 
     if preset is not None and preset not in PRESETS:
         raise XferError(f"--preset {preset!r}: expected one of {', '.join(PRESETS)}")
@@ -195,7 +195,7 @@ def train(
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
-        job = bar.add_task(target, total=ppo.iterations if budget_s is None else None, status="")
+        job = bar.add_task(target, total=None if ppo.iterations == UNBOUNDED_ITERATIONS else ppo.iterations, status="")
 
         def report(done: int, total: int, line: dict) -> None:
             status = (f"joint RMSE {line['track/joint_rmse_rad']:.3f} rad, contact match {line['track/contact_match']:.2f}, "

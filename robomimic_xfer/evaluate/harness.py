@@ -49,13 +49,9 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol) -> d
     the open-loop baseline of the same reference: ``open_loop`` holds the baseline's tracking metrics and
     ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks at least as well everywhere)."""
     subject = run_subject(run_dir)
-    result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy, run_dir)
-    return result | {"training": training_summary(run_dir, subject.config)} | against_open_loop(result["metrics"], store, subject, protocol)
-
-
-def against_open_loop(metrics: dict, store: MotionStore, subject: RunSubject, protocol: EvalProtocol) -> dict:
-    baseline = evaluate_open_loop(store, subject.robot, subject.motion_id, protocol, subject.task)["metrics"]
-    return {"open_loop": {key: baseline[key] for key in TRACKING}, "worse_than_open_loop": worse_than(metrics, baseline)}
+    result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy, run_dir,
+                                         against_open_loop=True)
+    return result | {"training": training_summary(run_dir, subject.config)}
 
 
 def run_subject(run_dir: Path) -> RunSubject:
@@ -109,8 +105,11 @@ def training_summary(run_dir: Path, config: dict) -> dict:
 
 
 def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
-                             policy: Policy | None = None, run_dir: Path | None = None) -> tuple[dict, Rollouts]:
-    """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``."""
+                             policy: Policy | None = None, run_dir: Path | None = None,
+                             against_open_loop: bool = False) -> tuple[dict, Rollouts]:
+    """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``;
+    ``against_open_loop`` also plays the open-loop baseline on the same model and reference and adds ``open_loop``
+    (its tracking metrics) and ``worse_than_open_loop``."""
     from ..train.runner import load_reference, reference_pca
 
     sim = load_sim_model(robot)
@@ -121,6 +120,7 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
     else:
         pca, pca_source = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints), "store"
     rollouts = record_rollouts(sim, reference, task, protocol, policy)
+    metrics = compute_metrics(rollouts, reference, sim.morphology, pca, protocol)
     result = {
         "schema_version": RESULT_SCHEMA_VERSION,
         "toolkit_version": __version__,
@@ -132,9 +132,12 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
         "task": task.model_dump(),
         "pca_source": pca_source,
         "evaluated_on": {"platform": platform.platform(), "processor": platform.machine()},
-        "metrics": compute_metrics(rollouts, reference, sim.morphology, pca, protocol),
+        "metrics": metrics,
         "training": None,
     }
+    if against_open_loop:
+        baseline = compute_metrics(record_rollouts(sim, reference, task, protocol), reference, sim.morphology, pca, protocol)
+        result |= {"open_loop": {key: baseline[key] for key in TRACKING}, "worse_than_open_loop": worse_than(metrics, baseline)}
     return result, rollouts
 
 

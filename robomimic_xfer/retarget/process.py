@@ -7,8 +7,6 @@ simulated forward velocity with the recorded one and flags falls and sliding fee
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..canonical import LEGS, field_columns
 from ..motion import Motion, derive_motion
 from ..robots.mjcf import SimModel
