@@ -84,8 +84,9 @@ def render_markdown(document: dict) -> str:
             chosen = [entry for entry in entries if entry["motion"] == motion]
             reference = chosen[0]["metrics"]["reference_forward_mps"]
             ids = ", ".join(f"`{motion_id}`" for motion_id in dict.fromkeys(entry["motion_id"] for entry in chosen))
-            lines += ["", f"### {motion}", "", f"Reference forward speed {reference:.3f} m/s; references {ids}.{_replay_note(chosen[0].get('replay'))}",
-                      "", *_table(chosen)]
+            replay = chosen[0].get("replay") or {}
+            lines += ["", f"### {motion}", "", f"Reference forward speed {reference:.3f} m/s; references {ids}.{_replay_note(replay)}",
+                      "", *_table(chosen, replay.get("scaled_forward_mps"))]
     return "\n".join(lines) + "\n"
 
 
@@ -95,6 +96,8 @@ def _replay_note(replay: dict | None) -> str:
         return ""
     note = (f" Source replay: forward velocity {replay['simulated_forward_mps']:+.3f} m/s simulated against "
             f"{replay['recorded_forward_mps']:+.3f} recorded, correlation {replay['forward_correlation']:.2f}.")
+    if "scaled_forward_mps" in replay:
+        note += f" Scaled by leg length to this robot, the recorded speed is {replay['scaled_forward_mps']:+.3f} m/s."
     if "velocity_mismatch" in replay.get("flags", []):
         note += " **Flagged: the replay does not follow its record (velocity_mismatch), so its reference is less trustworthy.**"
     return note
@@ -105,7 +108,9 @@ def _machine(training: dict) -> str:
     return f"{machine.get('platform', '?')} ({machine.get('processor', '?')}), {machine.get('threads', '?')} thread(s) per cell"
 
 
-def _table(entries: list[dict]) -> list[str]:
+def _table(entries: list[dict], scaled_speed: float | None = None) -> list[str]:
+    """The rows of ``entries``' methods; with ``scaled_speed`` (one motion's leg-length-scaled recorded speed) the
+    rows whose forward speed is off it by more than ``SPEED_TOLERANCE`` are marked."""
     methods = list(dict.fromkeys(entry["method"] for entry in entries))
     rows = {method: _mean_row([entry for entry in entries if entry["method"] == method]) for method in methods}
     headers = ["method", *(_header(key) for key in COLUMNS), "train (min)", "policy steps"]
@@ -124,14 +129,26 @@ def _table(entries: list[dict]) -> list[str]:
     for method in methods:
         training = rows[method]["_training"]
         extra = ["-", "-"] if training is None else [f"{training[0] / 60:.1f}", f"{training[1]:,.0f}"]
-        label = f"{method} {WORSE_MARK}" if flagged[method] else method
+        off_speed = _off_speed(rows[method]["forward_mps"], scaled_speed)
+        label = " ".join([method] + [WORSE_MARK] * bool(flagged[method]) + [SPEED_MARK] * off_speed)
         lines.append("| " + " | ".join([label, *cells_text[method], *extra]) + " |")
     notes = [f"{WORSE_MARK} {method} tracks worse than open loop on the same reference: {'; '.join(flagged[method])}."
              for method in methods if flagged[method]]
+    notes += [f"{SPEED_MARK} {method} moves at {rows[method]['forward_mps']:+.3f} m/s, more than {SPEED_TOLERANCE:.0%} off the "
+              f"leg-length-scaled recorded speed ({scaled_speed:+.3f} m/s)."
+              for method in methods if _off_speed(rows[method]["forward_mps"], scaled_speed)]
     return lines + (["", *notes] if notes else [])
 
 
 WORSE_MARK = "†"  # marks a trained row that tracks worse than the open-loop playback of its reference
+SPEED_MARK = "‡"  # marks a row whose forward speed is off the leg-length-scaled recorded speed
+SPEED_TOLERANCE = 0.3  # relative: the faithful-transfer goal (docs/leaderboards.md)
+
+
+def _off_speed(speed: float | None, scaled_speed: float | None) -> bool:
+    if speed is None or not scaled_speed:
+        return False
+    return abs(speed - scaled_speed) > SPEED_TOLERANCE * abs(scaled_speed)
 
 
 def _worse_motions(entries: list[dict]) -> list[str]:

@@ -11,7 +11,7 @@ from ..errors import XferError
 from ..motion import Motion, derive_motion
 from ..robots import load_morphology, load_robot_spec, load_sim_model
 from ..store import MotionStore
-from .ik import ik_retarget
+from .ik import ik_retarget, leg_length
 from .kinematics import LegKinematics
 from .mask import mask_retarget
 from .playback import play_open_loop
@@ -60,15 +60,22 @@ def processed_motion(store: MotionStore, motion_id: str) -> Motion:
 
 def source_replay(store: MotionStore, motion_id: str) -> dict | None:
     """The quality record of the open-loop source replay ``motion_id`` descends from (its processed ancestor, or
-    itself when processed): recorded and simulated forward velocity, their correlation, flags; None for raw ones."""
+    itself when processed): recorded and simulated forward velocity, their correlation, flags; None for raw ones.
+    With a recorded velocity it also gives ``scaled_forward_mps``, the recorded speed times the leg-length ratio
+    of ``motion_id``'s robot to the source robot: the speed a transfer of the same gait should reach."""
     row = store.row(motion_id)
+    target_robot = row["robot"]
     while row["stage"] == "retargeted":
         row = store.row(row["parent_id"])
     if row["stage"] != "processed":
         return None
     quality = json.loads(row["quality"])
     keys = ("recorded_forward_mps", "simulated_forward_mps", "forward_correlation")
-    return {"motion_id": row["motion_id"], **{key: quality[key] for key in keys if key in quality}, "flags": flags(quality)}
+    replay = {"motion_id": row["motion_id"], **{key: quality[key] for key in keys if key in quality}, "flags": flags(quality)}
+    if "recorded_forward_mps" in replay:
+        ratio = leg_length(load_morphology(target_robot)) / leg_length(load_morphology(row["robot"]))
+        replay["scaled_forward_mps"] = ratio * replay["recorded_forward_mps"]
+    return replay
 
 
 def retarget_motion(source: Motion, robot: str, method: str, own_knees: bool = False) -> Motion:

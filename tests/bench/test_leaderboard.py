@@ -7,7 +7,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from robomimic_xfer.bench.leaderboard import WORSE_MARK, check_tables, leaderboard_document, render_markdown, write_tables
+from robomimic_xfer.bench.leaderboard import SPEED_MARK, WORSE_MARK, check_tables, leaderboard_document, render_markdown, write_tables
 from robomimic_xfer.bench.suite import cells
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
@@ -107,3 +107,17 @@ def test_rows_worse_than_open_loop_are_marked_and_flagged_replays_named(tiny_sui
     assert any(row.startswith("| PPO + PCA (mask) |") for row in rows)  # tracks at least as well: unmarked
     assert f"{WORSE_MARK} PPO (mask) tracks worse than open loop on the same reference: trot forward slowly, seed 0: joint RMSE." in markdown
     assert "correlation -0.51. **Flagged: the replay does not follow its record (velocity_mismatch)" in markdown
+
+
+def test_rows_off_the_leg_scaled_speed_are_marked(tiny_suite):
+    results = fake_results(tiny_suite, NONFOOT)  # every row moves at 0.5 m/s
+    for result in results:
+        result["metrics"]["forward_mps"] = 0.3 if result["cell"]["method"]["name"] == "PPO (mask)" else 0.5
+        result["replay"] = {"recorded_forward_mps": 0.45, "simulated_forward_mps": 0.4, "forward_correlation": 0.9,
+                            "flags": [], "scaled_forward_mps": 0.45}
+    markdown = render_markdown(leaderboard_document(tiny_suite, results))
+    rows = [line for line in markdown.splitlines() if line.startswith("| ")]
+    assert "Scaled by leg length to this robot, the recorded speed is +0.450 m/s." in markdown
+    assert any(row.startswith(f"| PPO (mask) {SPEED_MARK} |") for row in rows)  # 0.3 is 33 % below 0.45
+    assert any(row.startswith("| PPO + PCA (mask) |") for row in rows)  # 0.5 is 11 % above: unmarked
+    assert f"{SPEED_MARK} PPO (mask) moves at +0.300 m/s, more than 30% off the leg-length-scaled recorded speed (+0.450 m/s)." in markdown

@@ -7,7 +7,9 @@ import pytest
 
 from robomimic_xfer.canonical import LEGS
 from robomimic_xfer.errors import XferError
+from robomimic_xfer.retarget.ik import leg_length
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_many, source_replay
+from robomimic_xfer.robots import load_morphology
 from robomimic_xfer.retarget.quality import MIN_FORWARD_CORRELATION, flags
 from tests.retarget.conftest import by_label
 
@@ -34,6 +36,9 @@ def test_retargeted_motions_carry_their_source_replay(work_store):
     replay = source_replay(work_store, solo8.motion_id)
     assert replay["motion_id"] == bound.motion_id and replay["flags"] == ["velocity_mismatch"]
     assert replay["forward_correlation"] == bound.quality["forward_correlation"]
+    legs = leg_length(load_morphology("solo8")) / leg_length(load_morphology("go1"))
+    assert replay["scaled_forward_mps"] == pytest.approx(legs * bound.quality["recorded_forward_mps"])
+    assert 0.7 < legs < 0.8  # Solo8's legs are shorter than the Go1's
     assert source_replay(work_store, bound.provenance.parent_id) is None  # a raw motion has no replay
 
 
