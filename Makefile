@@ -26,7 +26,7 @@ demo: $(STAMP)
 	$(BIN)/xfer retarget --robot solo8 --method mask --store $(STORE)
 	$(BIN)/xfer retarget --robot solo8 --method ik --store $(STORE)
 	$(BIN)/xfer motions --store $(STORE)
-	$(BIN)/xfer train --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --preset quick --store $(STORE) --run-dir runs/demo-solo8
+	$(BIN)/xfer train --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --preset quick --store $(STORE) --run-dir runs/demo-solo8 --force
 	$(BIN)/xfer eval --baseline open-loop --robot solo8 --motion saytap-solo8-mask-trot-forward-slowly --store $(STORE)
 	$(BIN)/xfer eval runs/demo-solo8 --store $(STORE)
 	$(BIN)/xfer view runs/demo-solo8 --store $(STORE)

@@ -26,7 +26,8 @@ from robomimic_xfer.ingest import ingest  # noqa: E402
 from robomimic_xfer.retarget.pipeline import retarget_many  # noqa: E402
 from robomimic_xfer.sim.task import load_task  # noqa: E402
 from robomimic_xfer.store import MotionStore  # noqa: E402
-from robomimic_xfer.train.runner import TrainRequest, snapshot_path, train, with_budget  # noqa: E402
+from robomimic_xfer.run_dir import RunDir  # noqa: E402
+from robomimic_xfer.train.runner import TrainRequest, train, with_budget  # noqa: E402
 
 COLUMNS = ("joint_rmse_rad", "contact_match", "nonfoot_contact_fraction", "dtw_joint_rad", "orientation_error_rad", "forward_mps", "falls")
 
@@ -51,10 +52,10 @@ def main() -> None:
     shutil.rmtree(args.out, ignore_errors=True)
     train(TrainRequest("solo8", motion.motion_id, task, args.out, budget_s=budget_s, record=False, snapshot_minutes=snapshots), store)
     for minutes in snapshots:
-        policy = load_policy(snapshot_path(args.out, minutes))
+        policy = load_policy(RunDir(args.out).snapshot_path(minutes))
         result, _ = evaluation_with_rollouts(store, "solo8", motion.motion_id, protocol, task, policy, args.out)
         rows[f"trained {minutes:g} min"] = result["metrics"]
-    lines = [json.loads(line) for line in (args.out / "metrics.jsonl").read_text().splitlines()]
+    lines = RunDir(args.out).metrics()
     result = {"motion_id": motion.motion_id, "task": args.task or "faithful", "machine": platform.platform(),
               "iterations": len(lines), "env_steps": lines[-1]["env_steps"], "train_wall_s": lines[-1]["elapsed_s"], "rows": rows}
     (args.out / "benchmark.json").write_text(json.dumps(result, indent=2))

@@ -168,8 +168,10 @@ def train(
     envs: Annotated[Optional[int], typer.Option(min=1, help="Parallel copies of the robot (default: the task's).", show_default=False)] = None,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     pca: Annotated[bool, typer.Option("--pca", help="Add the PCA motion reward.")] = False,
-    resume: Annotated[Optional[Path], typer.Option(help="Run directory or checkpoint to continue from.", show_default=False)] = None,
-    run_dir: Annotated[Optional[Path], typer.Option(help="Where to write the run (default runs/<robot>-<motion>-<time>).", show_default=False)] = None,
+    resume: Annotated[Optional[Path], typer.Option(help="Run directory (its latest checkpoint) or checkpoint to continue from; the run goes on in its own folder unless --run-dir names a new one.", show_default=False)] = None,
+    run_dir: Annotated[Optional[Path], typer.Option(help="Where to write the run: a new or empty folder (default runs/<robot>-<motion>-<time>).", show_default=False)] = None,
+    force: Annotated[bool, typer.Option("--force", help="If --run-dir has content, move it aside (to <folder>.old-<time>) instead of refusing.")] = False,
+    checkpoint_minutes: Annotated[float, typer.Option(min=0.1, help="Also checkpoint whenever this many minutes passed since the last checkpoint.")] = 5.0,
     record: Annotated[bool, typer.Option("--record/--no-record", help="Log the training curves live to RUN_DIR/training.rrd (Rerun).")] = True,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
@@ -179,6 +181,7 @@ def train(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from .robots import load_morphology
+    from .run_dir import resume_point
     from .sim.task import load_task
     from .train.runner import UNBOUNDED_ITERATIONS, TrainRequest, train as run_training, with_budget
 
@@ -190,8 +193,9 @@ def train(
     motion_store = MotionStore(store)
     target = load_morphology(robot).robot
     motion = _retargeted(motion_store, robot, motion, method)
-    folder = run_dir or Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}"
-    request = TrainRequest(robot, motion, config, folder, seed, resume, budget_s, record)
+    resumed_run = resume_point(resume).run if resume is not None else None
+    folder = run_dir or (resumed_run.path if resumed_run else Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}")
+    request = TrainRequest(robot, motion, config, folder, seed, resume, budget_s, record, checkpoint_minutes=checkpoint_minutes, force=force)
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:

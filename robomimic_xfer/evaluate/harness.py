@@ -16,6 +16,7 @@ import numpy as np
 from .. import __version__
 from ..errors import XferError
 from ..robots import load_sim_model
+from ..run_dir import RunDir
 from ..sim.pca import MotionPCA
 from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
@@ -55,26 +56,12 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol) -> d
 
 
 def run_subject(run_dir: Path) -> RunSubject:
-    config = read_run_config(run_dir)
-    policy_path = run_dir / "policy.pt"
-    if not policy_path.is_file():
-        raise XferError(f"{policy_path}: no exported policy (training exports policy.pt when it ends; resume it to finish)")
+    run = RunDir(run_dir)
+    config = run.read_config()
+    if not run.policy_path.is_file():
+        raise XferError(f"{run.policy_path}: no exported policy (training exports policy.pt when it ends; resume it to finish)")
     robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
-    return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), load_policy(policy_path))
-
-
-def read_run_config(run_dir: Path) -> dict:
-    path = run_dir / "config.json"
-    try:
-        config = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise XferError(f"{run_dir}: not a run directory (no config.json; `xfer train` writes one)") from None
-    except json.JSONDecodeError as exc:
-        raise XferError(f"{path}: not valid JSON ({exc})") from exc
-    missing = [key for key in ("robot", "robot_yaml", "motion_id", "task") if key not in config]
-    if missing:
-        raise XferError(f"{path}: missing {', '.join(missing)}")
-    return config
+    return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), load_policy(run.policy_path))
 
 
 def load_policy(path: Path) -> Policy:
@@ -93,9 +80,10 @@ def load_policy(path: Path) -> Policy:
 
 def training_summary(run_dir: Path, config: dict) -> dict:
     """Wall-clock training time (all sessions of a resumed run), iterations, environment steps, machine."""
-    lines = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines() if line.strip()]
+    run = RunDir(run_dir)
+    lines = run.metrics()
     if not lines:
-        raise XferError(f"{run_dir / 'metrics.jsonl'}: no training iterations recorded")
+        raise XferError(f"{run.metrics_path}: no training iterations recorded")
     return {
         "wall_s": float(sum(line["collect_s"] + line["learn_s"] for line in lines)),
         "iterations": int(lines[-1]["iteration"]) + 1,
@@ -114,7 +102,7 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
 
     sim = load_sim_model(robot)
     reference = load_reference(store, robot, motion_id)
-    pca_file = None if run_dir is None else run_dir / "pca.json"
+    pca_file = None if run_dir is None else RunDir(run_dir).pca_path
     if pca_file is not None and pca_file.is_file():
         pca, pca_source = MotionPCA.from_dict(json.loads(pca_file.read_text())), "run"
     else:

@@ -1,17 +1,17 @@
 """``xfer train``: PPO (rsl-rl-lib) on a retargeted motion, into a run directory.
 
-A run directory holds ``config.json`` (robot, motion, task and PPO settings, seed, toolkit version, machine),
-``metrics.jsonl`` (one line per iteration: reward terms, tracking, termination causes, episode lengths, losses,
-timings), ``checkpoints/model_<it>.pt``, ``pca.json`` when the PCA reward is on, ``snapshots/policy_<M>min.pt``
-when asked for, and ``policy.pt`` (TorchScript, deterministic actor) when training ends.
+The run directory's layout and rules are ``run_dir``'s; each ``metrics.jsonl`` line holds one iteration's reward
+terms, tracking, termination causes, episode lengths, losses and timings.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
-import json
+import math
 import platform
+import signal
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +22,7 @@ from .. import __version__
 from ..errors import XferError
 from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
+from ..run_dir import POLICY, ResumePoint, RunDir, prepare_new_run, resume_point
 from ..sim.env import ImitationEnv
 from ..sim.pca import MotionPCA, fit_motion_pca, motion_features
 from ..sim.reference import Reference, reference_from_motion
@@ -41,11 +42,8 @@ class TrainRequest:
     budget_s: float | None = None  # stop after this much wall time, whatever the iteration count
     record: bool = True  # log the metrics live to a Rerun recording, ``run_dir/training.rrd``
     snapshot_minutes: tuple[float, ...] = ()  # also export the policy after these many minutes of training
-
-
-def snapshot_path(run_dir: Path, minutes: float) -> Path:
-    """Where a run keeps the policy exported after ``minutes`` of training (``TrainRequest.snapshot_minutes``)."""
-    return run_dir / "snapshots" / f"policy_{minutes:g}min.pt"
+    checkpoint_minutes: float = 5.0  # also checkpoint whenever this much wall time passed since the last checkpoint
+    force: bool = False  # a new run into a folder with content moves that content aside instead of refusing
 
 
 UNBOUNDED_ITERATIONS = 10**9  # the iteration limit of a run bounded by wall time alone
@@ -102,105 +100,193 @@ def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:
 
 
 def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
-    """Train, checkpointing into ``request.run_dir``; returns the exported policy's path."""
+    """Train into ``request.run_dir``, checkpointing as it goes; returns the exported policy's path. Everything
+    is checked (resume checkpoint included) before the run folder is touched; Ctrl-C or SIGTERM saves a checkpoint
+    and the policy, then raises ``TrainingInterrupted``."""
     quiet_tensorflow()
     from rsl_rl.runners import OnPolicyRunner
 
     task = request.task
     sim = load_sim_model(request.robot)
     reference = load_reference(store, request.robot, request.motion_id)
-    checkpoint = _check_resume(request, sim.morphology.robot)
+    run = RunDir(request.run_dir)
+    resume = _resume_point(request, sim.morphology.robot)
     pca = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints) if task.pca.enabled else None
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
     env = RslImitationEnv(ImitationEnv(sim, reference, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
-    run_dir = request.run_dir
-    (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
-    config = {
-        "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_id": request.motion_id,
-        "seed": request.seed, "task": task.model_dump(), "toolkit_version": __version__,
-        "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
-        "observation_size": env.env.observations()[0].shape[1], "action_size": env.num_actions,
-    }
-    (run_dir / "config.json").write_text(json.dumps(config, indent=2))
-    if pca is not None:
-        (run_dir / "pca.json").write_text(json.dumps(pca.to_dict()))
-    with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
-        runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device="cpu")
-    start_iteration = 0
-    if checkpoint is not None:
-        saved = torch.load(checkpoint, weights_only=True)
-        runner.alg.load(saved, None, True)
-        start_iteration = int(saved["iter"]) + 1
-    metrics_path = run_dir / "metrics.jsonl"
-    recording = _training_recording(request, metrics_path)
-    started = time.perf_counter()
+    try:
+        config = {
+            "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_id": request.motion_id,
+            "seed": request.seed, "task": task.model_dump(), "toolkit_version": __version__,
+            "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
+            "observation_size": env.env.observations()[0].shape[1], "action_size": env.num_actions,
+            "resumed_from": None if resume is None else str(resume.checkpoint),
+        }
+        with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
+            runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device="cpu")
+        start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, config) + 1
+        _prepare_run_dir(request, run, resume)
+        run.write_config(config)
+        if pca is not None:
+            run.write_pca(pca.to_dict())
+        recording = _training_recording(request, run)
+        try:
+            with _sigterm_as_interrupt():
+                _learn(request, runner, env, run, recording, start_iteration, sim.morphology.robot, progress)
+        finally:
+            recording.close()
+    finally:
+        env.env.batch.close()
+    return run.policy_path
+
+
+class TrainingInterrupted(XferError):
+    """Ctrl-C or SIGTERM stopped training; the last finished iteration's checkpoint and policy are saved."""
+
+
+def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, recording, start_iteration: int, robot: str,
+           progress) -> None:
+    """PPO iterations from ``start_iteration`` until the task's iterations or the wall-time budget run out."""
+    task = request.task
+    infos = {"robot": robot, "motion_id": request.motion_id}
+    started = last_save = time.perf_counter()
     total = task.ppo.iterations
     observations = env.get_observations()
     pending_snapshots = sorted(request.snapshot_minutes)
+    saved_iteration = start_iteration - 1
     runner.alg.train_mode()
-    for iteration in range(start_iteration, start_iteration + total):
-        tick = time.perf_counter()
-        with torch.inference_mode():
-            for _ in range(task.ppo.steps_per_env):
-                actions = runner.alg.act(observations)
-                observations, rewards, dones, extras = env.step(actions)
-                runner.alg.process_env_step(observations, rewards, dones, extras)
-            runner.alg.compute_returns(observations)
-        collected = time.perf_counter()
-        losses = runner.alg.update()
-        done = iteration - start_iteration + 1
-        line = {
-            "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
-            "env_steps": (iteration + 1) * task.ppo.steps_per_env * task.ppo.envs, "elapsed_s": time.perf_counter() - started,
-            **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
-        }
-        with metrics_path.open("a") as handle:
-            handle.write(json.dumps(line) + "\n")
-        recording.log(line)
-        runner.current_learning_iteration = iteration
-        if done % task.ppo.save_interval == 0 or done == total:
-            runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
-        for minutes in pending_snapshots[:]:
-            if line["elapsed_s"] >= 60.0 * minutes:
-                path = snapshot_path(run_dir, minutes)
-                runner.export_policy_to_jit(str(path.parent), path.name)
-                pending_snapshots.remove(minutes)
-        if progress is not None:
-            progress(done, total, line)
-        if request.budget_s is not None and line["elapsed_s"] >= request.budget_s:
-            if done % task.ppo.save_interval:
-                runner.save(str(run_dir / "checkpoints" / f"model_{iteration}.pt"), infos={"robot": sim.morphology.robot, "motion_id": request.motion_id})
-            break
-    runner.export_policy_to_jit(str(run_dir), "policy.pt")
-    recording.close()
-    env.env.batch.close()
-    return run_dir / "policy.pt"
+
+    def save(iteration: int) -> None:
+        nonlocal saved_iteration, last_save
+        run.save_checkpoint(iteration, lambda path: runner.save(path, infos=infos))
+        saved_iteration, last_save = iteration, time.perf_counter()
+
+    try:
+        for iteration in range(start_iteration, start_iteration + total):
+            tick = time.perf_counter()
+            with torch.inference_mode():
+                for _ in range(task.ppo.steps_per_env):
+                    actions = runner.alg.act(observations)
+                    observations, rewards, dones, extras = env.step(actions)
+                    runner.alg.process_env_step(observations, rewards, dones, extras)
+                runner.alg.compute_returns(observations)
+            collected = time.perf_counter()
+            losses = runner.alg.update()
+            runner.current_learning_iteration = iteration
+            done = iteration - start_iteration + 1
+            line = {
+                "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
+                "env_steps": (iteration + 1) * task.ppo.steps_per_env * task.ppo.envs, "elapsed_s": time.perf_counter() - started,
+                **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
+            }
+            if not all(math.isfinite(value) for key, value in line.items() if key.startswith("loss/")):
+                raise XferError(f"iteration {iteration}: PPO losses are not finite ({', '.join(f'{k} {v}' for k, v in line.items() if k.startswith('loss/'))}); "
+                                f"the last good checkpoint is {run.checkpoint_path(saved_iteration) if saved_iteration >= 0 else 'none'}")
+            run.append_metrics(line)
+            recording.log(line)
+            out_of_budget = request.budget_s is not None and line["elapsed_s"] >= request.budget_s
+            if (done % task.ppo.save_interval == 0 or done == total or out_of_budget
+                    or time.perf_counter() - last_save >= 60.0 * request.checkpoint_minutes):
+                save(iteration)
+            for minutes in pending_snapshots[:]:
+                if line["elapsed_s"] >= 60.0 * minutes:
+                    path = run.snapshot_path(minutes)
+                    runner.export_policy_to_jit(str(path.parent), path.name)
+                    pending_snapshots.remove(minutes)
+            if progress is not None:
+                progress(done, total, line)
+            if out_of_budget:
+                break
+    except KeyboardInterrupt:
+        finished = runner.current_learning_iteration if runner.current_learning_iteration >= start_iteration else None
+        if finished is not None and finished != saved_iteration:
+            save(finished)
+        if saved_iteration >= 0:
+            runner.export_policy_to_jit(str(run.path), POLICY)
+        where = f"checkpoint {run.checkpoint_path(saved_iteration)} saved" if saved_iteration >= 0 else "no iteration finished, nothing saved"
+        raise TrainingInterrupted(f"training interrupted after iteration {saved_iteration}: {where}; "
+                                  f"`xfer train --resume {run.path}` continues it") from None
+    runner.export_policy_to_jit(str(run.path), POLICY)
 
 
-def _training_recording(request: TrainRequest, metrics_path: Path):
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """While training, SIGTERM stops it as Ctrl-C does (so the run saves before the process ends)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _training_recording(request: TrainRequest, run: RunDir):
     """The live Rerun recording of the run (a no-op one when off), holding the resumed run's history first."""
-    from ..viz.training_log import TRAINING_RECORDING, TrainingRecording
+    from ..viz.training_log import TrainingRecording
 
-    if not request.record:
-        return TrainingRecording(None)
-    previous = [json.loads(line) for line in metrics_path.read_text().splitlines() if line.strip()] if metrics_path.is_file() else []
-    return TrainingRecording(request.run_dir / TRAINING_RECORDING, previous)
+    return TrainingRecording(run.recording_path if request.record else None, run.metrics() if request.record else ())
 
 
-def _check_resume(request: TrainRequest, robot: str) -> Path | None:
-    """The checkpoint to resume from, after checking it was trained for this robot and motion."""
+def _resume_point(request: TrainRequest, robot: str) -> ResumePoint | None:
+    """The checkpoint to resume from, after checking it is one of ``xfer train``'s, trained for this robot."""
     if request.resume is None:
         return None
-    path = request.resume
-    if path.is_dir():
-        checkpoints = sorted(path.glob("checkpoints/model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-        if not checkpoints:
-            raise XferError(f"--resume {path}: no checkpoints/model_<iteration>.pt in it")
-        path = checkpoints[-1]
-    if not path.is_file():
-        raise XferError(f"--resume {path}: no such checkpoint")
-    infos = torch.load(path, weights_only=True).get("infos") or {}
+    point = resume_point(request.resume)
+    infos = _read_checkpoint(point.checkpoint).get("infos") or {}
     if infos.get("robot") != robot:
-        raise XferError(f"--resume {path}: trained for robot {infos.get('robot')!r}, not {robot!r}")
-    return path
+        raise XferError(f"--resume {point.checkpoint}: trained for robot {infos.get('robot')!r}, not {robot!r}")
+    if point.run is not None and _same_folder(point.run.path, request.run_dir):
+        latest = point.run.checkpoints()[-1]
+        if latest[0] != point.iteration:
+            raise XferError(f"--resume {point.checkpoint}: not the latest checkpoint of {point.run.path} ({latest[1].name} is); "
+                            "resume from it into a new --run-dir to branch off")
+        trained = point.run.read_config()["motion_id"]
+        if trained != request.motion_id:
+            raise XferError(f"--resume {point.run.path}: the run trains {trained}, not {request.motion_id}; "
+                            "resume into a new --run-dir to train on another motion")
+    return point
+
+
+def _read_checkpoint(path: Path) -> dict:
+    try:
+        saved = torch.load(path, weights_only=True)
+    except Exception as exc:  # torch raises pickle, zip and runtime errors alike for files it cannot read
+        raise XferError(f"--resume {path}: not a checkpoint written by `xfer train` ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from exc
+    if not isinstance(saved, dict) or "actor_state_dict" not in saved or "iter" not in saved:
+        raise XferError(f"--resume {path}: not a checkpoint written by `xfer train` (no actor_state_dict / iter)")
+    return saved
+
+
+def _load_checkpoint(runner, point: ResumePoint, config: dict) -> int:
+    """Load ``point`` into ``runner``; returns its iteration. A checkpoint whose networks do not fit this task's
+    observation and action sizes is refused here, before anything is written."""
+    saved = _read_checkpoint(point.checkpoint)
+    try:
+        runner.alg.load(saved, None, True)
+    except (RuntimeError, KeyError, ValueError) as exc:
+        raise XferError(f"--resume {point.checkpoint}: its networks do not fit this task (observation size "
+                        f"{config['observation_size']}, action size {config['action_size']}): {str(exc).splitlines()[0]}") from exc
+    return int(saved["iter"])
+
+
+def _prepare_run_dir(request: TrainRequest, run: RunDir, resume: ResumePoint | None) -> None:
+    """A new run: an empty folder (``force`` moves old content aside). Resuming in place: the metrics after the
+    checkpoint are dropped (they are trained again). Branching into a new folder: it starts with the resumed run's
+    metrics up to the checkpoint."""
+    if resume is not None and resume.run is not None and _same_folder(resume.run.path, run.path):
+        run.keep_metrics_until(resume.iteration)
+        return
+    prepare_new_run(run.path, request.force)
+    if resume is not None and resume.run is not None:
+        run.keep_metrics_until(resume.iteration, resume.run.metrics())
+
+
+def _same_folder(a: Path, b: Path) -> bool:
+    return a.resolve() == b.resolve()

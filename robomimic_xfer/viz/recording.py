@@ -9,7 +9,6 @@ blueprint lays them out. Simulated frame i is the state that step i's reward com
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +18,7 @@ from ..evaluate.harness import RunSubject, evaluation_with_rollouts, run_subject
 from ..evaluate.protocol import load_protocol
 from ..retarget.kinematics import LegKinematics, feet_in_world
 from ..robots import load_morphology, load_sim_model
+from ..run_dir import RunDir
 from ..sim.reference import Reference, reference_from_motion
 from ..sim.task import load_task
 from ..store import MotionStore
@@ -82,7 +82,7 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject:
         _log_curves(rec, times, target.canonical_joints, reference, rollouts)
         log_metrics_document(rec, f"{target.robot} on {motion_id}: {what} (1 rollout, nominal gains; `xfer eval` for the protocol)", result["metrics"])
         if run_dir is not None:
-            for line in _training_lines(run_dir):
+            for line in RunDir(run_dir).metrics():
                 log_training_line(rec, line)
         rec.flush()
         rec.disconnect()
@@ -137,6 +137,3 @@ def _log_curves(rec, times: np.ndarray, joints: list[str], reference: Reference,
         log_series(rec, f"curves/tracking/{name}", times, values.astype(np.float64))
 
 
-def _training_lines(run_dir: Path) -> list[dict]:
-    path = run_dir / "metrics.jsonl"
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()] if path.is_file() else []

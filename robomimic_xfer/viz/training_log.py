@@ -12,7 +12,6 @@ from pathlib import Path
 
 from .curves import log_training_line
 
-TRAINING_RECORDING = "training.rrd"
 FLUSH_SECONDS = 10.0
 
 

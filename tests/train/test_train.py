@@ -1,8 +1,13 @@
-"""PPO end to end: two iterations, checkpoints, resume, the exported policy, and requests refused before training."""
+"""PPO end to end: two iterations, checkpoints, resume, the exported policy, requests refused before training, and
+the run directory's guarantees (nothing overwritten, a failed resume changes nothing, kills and interrupts)."""
 
 from __future__ import annotations
 
 import json
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 import torch
@@ -10,10 +15,12 @@ import yaml
 from typer.testing import CliRunner
 
 from robomimic_xfer.cli import app
+from robomimic_xfer.evaluate.harness import training_summary
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.sim.task import load_task, task_path, with_overrides
-from robomimic_xfer.train.runner import UNBOUNDED_ITERATIONS, TrainRequest, snapshot_path, train, with_budget
+from robomimic_xfer.run_dir import RunDir
+from robomimic_xfer.train.runner import UNBOUNDED_ITERATIONS, TrainingInterrupted, TrainRequest, train, with_budget
 from robomimic_xfer.yaml_config import ConfigError
 from tests.conftest import tiny_task
 
@@ -84,7 +91,7 @@ def test_a_time_budget_stops_training_and_exports_snapshots(solo8_motion, tmp_pa
     train(TrainRequest("solo8", motion_id, task, run, budget_s=budget, record=False, snapshot_minutes=(0.01,)), store)
     lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert len(lines) > 2 and lines[-1]["elapsed_s"] >= 3.0 and lines[-2]["elapsed_s"] < 3.0
-    assert snapshot_path(run, 0.01).is_file() and (run / "policy.pt").is_file()
+    assert RunDir(run).snapshot_path(0.01).is_file() and (run / "policy.pt").is_file()
 
 
 def test_shipped_tasks_paper_and_faithful():
@@ -116,3 +123,90 @@ def test_train_command_takes_a_shipped_task_by_name(solo8_motion, tmp_path):
     assert result.exit_code == 0, result.output
     config = json.loads((tmp_path / "paper" / "config.json").read_text())
     assert config["task"]["rewards"]["weights"]["action_difference"] == 0.2 and config["observation_size"] == 22
+
+
+def test_a_new_run_never_overwrites_a_folder_and_force_moves_it_aside(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes")
+    with pytest.raises(XferError, match="is not empty and not a run"):
+        train(TrainRequest("solo8", motion_id, TINY, mine), store)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]
+    train(TrainRequest("solo8", motion_id, TINY, mine, force=True), store)
+    (aside,) = tmp_path.glob("mine.old-*")
+    assert (aside / "notes.txt").read_text() == "my notes" and RunDir(mine).is_run()
+    with pytest.raises(XferError, match="is a run already: `--resume"):
+        train(TrainRequest("solo8", motion_id, TINY, mine), store)
+
+
+def test_a_failed_resume_changes_nothing(tiny_run, solo8_motion):
+    store, motion_id = solo8_motion
+    before = {path: path.read_bytes() for path in tiny_run.rglob("*") if path.is_file()}
+    wider = TINY.model_copy(update={"observation": TINY.observation.model_copy(update={"reference_frames": 0})})
+    with pytest.raises(XferError, match="its networks do not fit this task"):
+        train(TrainRequest("solo8", motion_id, wider, tiny_run, resume=tiny_run), store)
+    (tiny_run / "checkpoints" / "model_5.pt").write_bytes(b"\x80\x04not a checkpoint")
+    with pytest.raises(XferError, match="not a checkpoint written by `xfer train`"):
+        train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=tiny_run), store)
+    (tiny_run / "checkpoints" / "model_5.pt").unlink()
+    assert {path: path.read_bytes() for path in tiny_run.rglob("*") if path.is_file()} == before
+
+
+def test_resume_after_a_kill_redoes_the_lost_iterations_once(tiny_run, solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    run = RunDir(tiny_run)
+    run.checkpoint_path(1).unlink()  # killed after iteration 1's metrics line, before its checkpoint,
+    with run.metrics_path.open("a") as handle:  # and while writing iteration 2's line
+        handle.write('{"iteration": 2, "collect')
+    assert training_summary(tiny_run, {})["iterations"] == 2  # the torn line does not break reading
+    train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=tiny_run), store)
+    assert [line["iteration"] for line in run.metrics()] == [0, 1, 2]
+    with pytest.raises(XferError, match=r"not the latest checkpoint of .* \(model_2.pt is\); resume from it into a new --run-dir"):
+        train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=run.checkpoint_path(0)), store)
+    branch = RunDir(tmp_path / "branch")
+    train(TrainRequest("solo8", motion_id, TINY, branch.path, resume=run.checkpoint_path(0)), store)
+    assert [line["iteration"] for line in branch.metrics()] == [0, 1, 2]  # the branch keeps its history up to 0
+    assert json.loads(branch.config_path.read_text())["resumed_from"] == str(run.checkpoint_path(0))
+
+
+def test_an_interrupt_saves_a_checkpoint_and_the_policy_and_time_triggers_checkpoints(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    rare = TINY.model_copy(update={"ppo": TINY.ppo.model_copy(update={"iterations": 5, "save_interval": 50})})
+
+    def interrupt_after_two(done, total, line):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    run = tmp_path / "interrupted"
+    with pytest.raises(TrainingInterrupted, match=r"after iteration 1: checkpoint .*model_1.pt saved; `xfer train --resume"):
+        train(TrainRequest("solo8", motion_id, rare, run, checkpoint_minutes=60.0), store, progress=interrupt_after_two)
+    assert [i for i, _ in RunDir(run).checkpoints()] == [1] and (run / "policy.pt").is_file()
+    timed = tmp_path / "timed"
+    train(TrainRequest("solo8", motion_id, rare, timed, checkpoint_minutes=1e-9), store)
+    assert [i for i, _ in RunDir(timed).checkpoints()] == [0, 1, 2, 3, 4]  # every iteration: the interval passed
+
+
+def test_sigterm_stops_xfer_train_with_a_checkpoint(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    run = RunDir(tmp_path / "killed")
+    command = [sys.executable, "-m", "robomimic_xfer", "train", "--robot", "solo8", "--motion", motion_id, "--envs", "4",
+               "--iterations", "100000", "--no-record", "--run-dir", str(run.path), "--store", str(store.root)]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while len(run.metrics()) < 2 and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=60)
+    assert process.returncode == 1 and "training interrupted after iteration" in stderr, stderr
+    assert run.checkpoints() and run.checkpoints()[-1][0] >= 1 and run.policy_path.is_file()
+
+
+def test_non_finite_losses_stop_training(solo8_motion, tmp_path, monkeypatch):
+    from rsl_rl.algorithms import PPO
+
+    store, motion_id = solo8_motion
+    monkeypatch.setattr(PPO, "update", lambda self: {"surrogate": float("nan"), "value": 0.1})
+    with pytest.raises(XferError, match="iteration 0: PPO losses are not finite .*surrogate nan"):
+        train(TrainRequest("solo8", motion_id, TINY, tmp_path / "nan"), store)
+    assert RunDir(tmp_path / "nan").metrics() == []
