@@ -8,6 +8,9 @@ file system all of them see.
 from __future__ import annotations
 
 import multiprocessing
+import os
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Callable
 
@@ -28,7 +31,8 @@ def run_local(jobs: list[dict], workers: int, on_result: OnResult, on_error: OnE
             except Exception as exc:  # noqa: BLE001 - a failed cell is reported, the others still run
                 on_error(job, exc)
         return
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(run_cell, job): job for job in jobs}
         try:
             for future in as_completed(futures):
@@ -40,6 +44,21 @@ def run_local(jobs: list[dict], workers: int, on_result: OnResult, on_error: OnE
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
+
+
+PARENT_POLL_S = 0.5
+
+
+def die_with_parent(parent: int) -> None:
+    """In a pool worker: exit as soon as the bench process ``parent`` is gone, however it ended (SIGKILL included),
+    so no worker keeps training into a cell folder nobody collects."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
 def run_ray(jobs: list[dict], address: str | None, on_result: OnResult, on_error: OnError, local_cpus: int) -> None:

@@ -1,8 +1,12 @@
-"""The tiny smoke suite end to end: local pool, resume after an interruption, a local Ray, and the CLI."""
+"""The tiny smoke suite end to end: local pool, resume after an interruption, a local Ray, the CLI, and workers
+that die with a killed bench."""
 
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
+import time
 
 import pytest
 import yaml
@@ -76,3 +80,26 @@ def test_failures_and_bad_requests_are_reported(tmp_path):
     assert len(seen["finished"]) == 2 and not broken.json_path.exists()  # the open-loop cells ran and are kept
     outcome = CliRunner().invoke(app, ["bench", str(broken.path), "--executor", "slurm"])
     assert outcome.exit_code == 1 and "expected one of local, ray" in str(outcome.exception)
+
+
+def test_bench_workers_die_with_a_killed_bench(tmp_path):
+    psutil = pytest.importorskip("psutil")
+    loaded = write_suite(tmp_path, methods=[{"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"}], seeds=[0, 1],
+                         budget={"iterations": 100000, "envs": 4})
+    bench = subprocess.Popen([sys.executable, "-m", "robomimic_xfer", "bench", str(loaded.path), "--jobs", "2",
+                              "--out", str(tmp_path / "bench")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 180
+    workers: list = []
+    while time.monotonic() < deadline and bench.poll() is None:
+        metrics = list((tmp_path / "bench" / "cells").glob("**/run/metrics.jsonl"))
+        if len(metrics) == 2:  # both workers are training
+            workers = [child for child in psutil.Process(bench.pid).children(recursive=True) if "spawn" in " ".join(child.cmdline())]
+            break
+        time.sleep(0.5)
+    assert len(workers) >= 2, "the bench never got two workers training"
+    bench.kill()
+    bench.wait()
+    gone, alive = psutil.wait_procs(workers, timeout=20)
+    for orphan in alive:
+        orphan.kill()
+    assert alive == [], f"workers outlived the killed bench: {[p.pid for p in alive]}"
