@@ -8,9 +8,10 @@ sigmas, terminations on non-foot contact only, no reference state initialisation
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+import math
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from ..yaml_config import ConfigError, describe_validation_error, load_yaml_model, shipped_names, shipped_or_path
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
@@ -18,16 +19,21 @@ from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
 TASKS_DIR = Path(__file__).with_name("tasks")
 DEFAULT_TASK_NAME = "faithful"
 REWARD_TERMS = ("orientation", "joints", "foot_contact", "action_difference", "max_torque")
+SIGMA_TERMS = ("orientation", "joints", "action_difference")  # the terms with a Gaussian kernel of a fixed sigma
+# rsl-rl-lib's ``resolve_nn_activation`` names
+ACTIVATIONS = ("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish", "identity")
+MAX_HOLD_S = 60.0
+MAX_LAYER_WIDTH = 4096
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # every number finite
 
 
 class Control(_Strict):
-    action_scale: float = Field(gt=0)  # rad: angle correction = action_scale * tanh(action)
+    action_scale: float = Field(gt=0, le=math.pi)  # rad: angle correction = action_scale * tanh(action)
     velocity_scale: float = Field(ge=0)  # rad/s: velocity correction (eq. 1); 0 leaves velocities uncorrected
-    hold_s: float = Field(ge=0)  # s standing in the reference's first pose before an episode starts
+    hold_s: float = Field(ge=0, le=MAX_HOLD_S)  # s standing in the reference's first pose before an episode starts
 
 
 class Observation(_Strict):
@@ -35,8 +41,8 @@ class Observation(_Strict):
 
 
 class Rewards(_Strict):
-    weights: dict[str, float]  # orientation, joints, foot_contact, action_difference, max_torque
-    sigmas: dict[str, float]  # orientation (rad), joints (rad), action_difference
+    weights: dict[str, Annotated[float, Field(ge=0)]]  # orientation, joints, foot_contact, action_difference, max_torque
+    sigmas: dict[str, Annotated[float, Field(gt=0)]]  # orientation (rad), joints (rad), action_difference
     torque_sigma_per_limit: float = Field(gt=0)  # max-torque sigma = this * the robot's torque limit
     joint_error: Literal[JOINT_ERRORS] = "norm"  # type: ignore[valid-type]  # norm over the joints, or their RMS
     foot_contact_match: Literal[FOOT_CONTACT_KERNELS] = "all"  # type: ignore[valid-type]  # all four feet, or per foot
@@ -47,6 +53,16 @@ class Rewards(_Strict):
         unknown = sorted(set(value) - set(REWARD_TERMS))
         if unknown:
             raise ValueError(f"unknown reward term(s) {', '.join(unknown)}; expected some of {', '.join(REWARD_TERMS)}")
+        return value
+
+    @field_validator("sigmas")
+    @classmethod
+    def _every_sigma(cls, value: dict[str, float]) -> dict[str, float]:
+        unknown, missing = sorted(set(value) - set(SIGMA_TERMS)), [name for name in SIGMA_TERMS if name not in value]
+        if unknown or missing:
+            problem = "; ".join(part for part in (unknown and f"unknown sigma(s) {', '.join(unknown)}",
+                                                  missing and f"missing {', '.join(missing)}") if part)
+            raise ValueError(f"{problem}; expected exactly {', '.join(SIGMA_TERMS)}")
         return value
 
 
@@ -72,11 +88,11 @@ class PPO(_Strict):
     envs: int = Field(gt=0)
     steps_per_env: int = Field(gt=0)
     iterations: int = Field(gt=0)
-    hidden_dims: list[int]
-    activation: str
-    init_std: float = Field(gt=0)
+    hidden_dims: list[Annotated[int, Field(gt=0, le=MAX_LAYER_WIDTH)]] = Field(min_length=1)
+    activation: Literal[ACTIVATIONS]  # type: ignore[valid-type]
+    init_std: float = Field(gt=0, le=10)
     obs_normalization: bool
-    learning_rate: float = Field(gt=0)
+    learning_rate: float = Field(gt=0, le=1)
     epochs: int = Field(gt=0)
     mini_batches: int = Field(gt=0)
     gamma: float = Field(gt=0, le=1)
@@ -85,6 +101,13 @@ class PPO(_Strict):
     entropy_coef: float = Field(ge=0)
     desired_kl: float = Field(gt=0)
     save_interval: int = Field(gt=0)
+
+    @model_validator(mode="after")
+    def _mini_batches_fit(self) -> "PPO":
+        samples = self.envs * self.steps_per_env
+        if self.mini_batches > samples:
+            raise ValueError(f"mini_batches {self.mini_batches} is more than the {samples} samples of an iteration (envs x steps_per_env)")
+        return self
 
 
 class TaskConfig(_Strict):

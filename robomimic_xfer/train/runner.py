@@ -88,7 +88,11 @@ def reference_pca(store: MotionStore, robot: str, task: TaskConfig, canonical_jo
     for motion_id in rows["motion_id"]:
         ref = reference_from_motion(store.load(motion_id), canonical_joints)
         trajectories.append(motion_features(ref.base_quat, ref.joint_pos, ref.base_lin_vel, ref.base_ang_vel))
-    return fit_motion_pca(trajectories, task.pca.window, task.pca.components)
+    try:
+        return fit_motion_pca(trajectories, task.pca.window, task.pca.components)
+    except ValueError as exc:
+        longest = max((len(trajectory) for trajectory in trajectories), default=0)
+        raise XferError(f"pca.window {task.pca.window}: {exc} (the longest retargeted motion of {robot} has {longest} frames)") from exc
 
 
 def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:

@@ -71,13 +71,13 @@ def test_failures_and_bad_requests_are_reported(tmp_path):
     with pytest.raises(ConfigError, match=r"tiny.yaml: method .*: task: .*missing-task.yaml: cannot read"):
         write_suite(tmp_path, task="missing-task.yaml")
     task = yaml.safe_load(task_path().read_text())
-    task["ppo"]["activation"] = "sparkle"  # valid YAML, fails when the PPO cells build their networks
+    task["pca"]["window"] = 100000  # a valid task, but longer than any motion: the PCA cell fails when it trains
     (tmp_path / "task.yaml").write_text(yaml.safe_dump(task))
     broken = write_suite(tmp_path, task="task.yaml")
     progress, seen = counting_progress()
-    with pytest.raises(XferError, match=r"cells failed .*\n.*ppo-mask-seed0: "):
+    with pytest.raises(XferError, match=r"cells failed .*\n.*ppo-pca-mask-seed0: pca.window 100000: no reference motion"):
         run_suite(broken, tmp_path / "bench", workers=1, progress=progress)
-    assert len(seen["finished"]) == 2 and not broken.json_path.exists()  # the open-loop cells ran and are kept
+    assert len(seen["finished"]) == 3 and not broken.json_path.exists()  # the other cells ran and are kept
     outcome = CliRunner().invoke(app, ["bench", str(broken.path), "--executor", "slurm"])
     assert outcome.exit_code == 1 and "expected one of local, ray" in str(outcome.exception)
 
