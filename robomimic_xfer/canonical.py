@@ -7,6 +7,8 @@ e.g. ``HL_KFE``. Store columns are built from these names; a robot's own joint n
 
 from __future__ import annotations
 
+ROBOT_NAME_PATTERN = r"^[a-z0-9_]+$"  # a robot's name: a store folder name too, so no separators or dots
+MOTION_ID_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"  # a motion id: a file name in the store
 LEGS = ("FL", "FR", "HL", "HR")
 ROLES = ("HAA", "HFE", "KFE")
 CANONICAL_JOINTS = tuple(f"{leg}_{role}" for leg in LEGS for role in ROLES)

@@ -11,7 +11,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, VECTOR_FIELDS
+from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
 from .yaml_config import load_yaml_model, shipped_names, shipped_or_path
 
 CARDS_DIR = Path(__file__).resolve().parent.parent / "datasets"
@@ -53,7 +53,7 @@ class DatasetCard(_Strict):
     name: str
     title: str
     id_prefix: str = Field(pattern=r"^[a-z0-9][a-z0-9-]*$")
-    robot: str
+    robot: str = Field(pattern=ROBOT_NAME_PATTERN)  # the source robot's name (a robot YAML's `name`)
     licence: str
     attribution: str
     homepage: str = ""

@@ -36,6 +36,7 @@ def _broken(tmp_path, edit):
         (lambda c: c["frame"].update(joint_vel=[18, 31]), r"broken.yaml: .*frame.joint_vel: \[18, 31\) is not inside a frame of 30"),
         (lambda c: c["frame"].update(base_lin_vel=[0, 2]), r"frame.base_lin_vel: spans 2 values, expected 3"),
         (lambda c: c.pop("licence"), r"broken.yaml: licence: Field required"),
+        (lambda c: c.update(robot="x/../../elsewhere"), r"broken.yaml: robot: String should match pattern"),
     ],
 )
 def test_broken_card_errors_name_file_and_key(tmp_path, edit, message):

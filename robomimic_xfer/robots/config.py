@@ -10,7 +10,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from ..canonical import CANONICAL_JOINTS, LEGS
+from ..canonical import CANONICAL_JOINTS, LEGS, ROBOT_NAME_PATTERN
 from ..yaml_config import ConfigError, load_yaml_model, shipped_names, shipped_or_path
 
 ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
@@ -76,7 +76,7 @@ class Overrides(_Strict):
 class RobotConfig(_Strict):
     """One robot: where its URDF is, and what the URDF does not say."""
 
-    name: str = Field(pattern=r"^[a-z0-9_]+$")
+    name: str = Field(pattern=ROBOT_NAME_PATTERN)
     description: str = ""
     urdf: str
     base_link: str | None = None

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from filelock import FileLock
 
+from ..canonical import MOTION_ID_PATTERN, ROBOT_NAME_PATTERN
 from ..errors import XferError
 from ..motion import SCHEMA_VERSION, Motion, Provenance
 from .atomic import write_parquet_atomic, write_text_atomic
@@ -77,6 +79,10 @@ class MotionStore:
         return rows.reset_index(drop=True)
 
     def motion_path(self, stage: str, robot: str, motion_id: str) -> Path:
+        """Where a motion's file goes; names that could leave the store's ``motions/`` folder are refused."""
+        for what, value, pattern in (("stage", stage, r"^[a-z]+$"), ("robot", robot, ROBOT_NAME_PATTERN), ("motion id", motion_id, MOTION_ID_PATTERN)):
+            if not re.fullmatch(pattern, value):
+                raise XferError(f"{what} {value!r}: not a valid name (expected {pattern}); nothing stored")
         return self.root / "motions" / f"stage={stage}" / f"robot={robot}" / f"{motion_id}.parquet"
 
     def add(self, motion: Motion) -> bool:

@@ -161,3 +161,14 @@ def test_a_unique_id_prefix_names_a_motion(store):
     assert store.row("saytap-trot-forward")["label"] == "trot forward slowly"
     with pytest.raises(XferError, match="ambiguous"):
         store.row("saytap-trot-")
+
+
+@pytest.mark.parametrize(("stage", "robot", "motion_id", "what"), [
+    ("raw", "x/../../elsewhere", "m-1", "robot"),
+    ("raw", "go1", "../../m-1", "motion id"),
+    ("../raw", "go1", "m-1", "stage"),
+])
+def test_names_that_would_leave_the_store_are_refused(store, stage, robot, motion_id, what):
+    with pytest.raises(XferError, match=f"{what} '.*': not a valid name"):
+        store.motion_path(stage, robot, motion_id)
+
