@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+import traceback
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -74,7 +75,7 @@ def ingest(
     """Ingest motion episodes into the store as raw motions (idempotent: stored motions are skipped)."""
     from .ingest import ingest as run_ingest
 
-    motion_store = MotionStore(store)
+    motion_store = MotionStore(store)  # ingest makes the store
     report = run_ingest(source, motion_store, fmt=fmt, dataset=dataset, skip_bad=skip_bad, show_progress=err.is_terminal)
     for error in report.bad:
         err.print(f"[yellow]skipped[/yellow] {error}", highlight=False, soft_wrap=True)
@@ -99,7 +100,7 @@ def motions(
     """List the store's motions."""
     if stage is not None and stage not in STAGES:
         raise XferError(f"--stage {stage!r}: expected one of {', '.join(STAGES)}")
-    rows = MotionStore(store).catalog(robot=robot, stage=stage, source=source)
+    rows = MotionStore.existing(store).catalog(robot=robot, stage=stage, source=source)
     rows = rows.assign(_stage=rows["stage"].map(STAGES.index)).sort_values(["_stage", "robot", "motion_id"], kind="stable")
     if as_json:
         for line in rows.drop(columns=["joint_names", "canonical_joints", "_stage"]).to_json(orient="records", lines=True).splitlines():
@@ -129,7 +130,7 @@ def process(motion: MotionOption = None, store: StoreOption = Path(DEFAULT_STORE
     from .retarget.pipeline import process_many
     from .retarget.report import process_table
 
-    results = process_many(MotionStore(store), motion)
+    results = process_many(MotionStore.existing(store), motion)
     out.print(process_table(results) if results else "nothing to process: every raw motion with a robot YAML is processed")
 
 
@@ -147,7 +148,7 @@ def retarget(
     from .retarget.pipeline import retarget_many
     from .retarget.report import retarget_table
 
-    results = retarget_many(MotionStore(store), robot, method, motion, own_knees)
+    results = retarget_many(MotionStore.existing(store), robot, method, motion, own_knees)
     out.print(retarget_table(results) if results else f"nothing to retarget: every motion is already retargeted for {robot} ({method})")
 
 
@@ -190,7 +191,7 @@ def train(
     config, budget_s = with_budget(load_task(task), iterations or PRESETS.get(preset or ""), minutes, envs)
     ppo = config.ppo
     config = config.model_copy(update={"pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
-    motion_store = MotionStore(store)
+    motion_store = MotionStore.existing(store)
     target = load_morphology(robot).robot
     motion = _retargeted(motion_store, robot, motion, method)
     resumed_run = resume_point(resume).run if resume is not None else None
@@ -239,7 +240,7 @@ def eval_(
     from .evaluate.report import metrics_table, open_loop_warning
 
     settings = load_protocol(protocol)
-    motion_store = MotionStore(store)
+    motion_store = MotionStore.existing(store)
     if (run_dir is None) == (baseline is None):
         raise XferError("give either RUN_DIR or --baseline open-loop (with --robot and --motion)")
     if baseline is not None:
@@ -335,7 +336,7 @@ def view(
     from .viz.recording import record_motion, record_run
     from .viz.viewer import display_available, how_to_open, open_viewer, serve_web as serve
 
-    motion_store = MotionStore(store)
+    motion_store = MotionStore.existing(store)
     target = motion_id_or_run_dir
     with err.status(f"recording {target}"):
         if Path(target).is_dir():
@@ -399,9 +400,15 @@ def robots_check(
 
 
 def main() -> None:
-    """Console entry point: run the app and turn toolkit errors into a message and exit status 1."""
+    """Console entry point: run the app and turn toolkit errors into a message and exit status 1; anything else is a
+    bug, shown with its traceback and how to report it (exit status 2)."""
     try:
         app()
     except XferError as exc:
         err.print(f"[red]error:[/red] {exc}", highlight=False, soft_wrap=True)
         sys.exit(1)
+    except Exception:  # noqa: BLE001 - every foreseen failure is an XferError; this is the report path for the rest
+        traceback.print_exc()
+        err.print(f"[red]This is a bug in robomimic-xfer {__version__}.[/red] Please report it with the command you ran "
+                  "and the traceback above.", highlight=False, soft_wrap=True)
+        sys.exit(2)

@@ -66,6 +66,7 @@ def test_skip_bad_reports_and_exits_zero(tmp_path, excerpts_dir):
 
 
 def test_commands_that_do_not_read_rlds_do_not_import_tensorflow(tmp_path):
+    (tmp_path / "info.json").write_text(json.dumps({"schema_version": 1}))  # an empty store
     code = (
         "import sys\n"
         "from typer.testing import CliRunner\n"
@@ -94,3 +95,32 @@ def _first_raw(store: str) -> str:
     from robomimic_xfer.store import MotionStore
 
     return MotionStore(store).catalog(stage="raw")["motion_id"].iloc[0]
+
+
+def test_a_store_that_is_not_one_is_an_error_not_an_empty_store(tmp_path):
+    missing = runner.invoke(app, ["retarget", "--robot", "solo8", "--store", str(tmp_path / "nowhere")])
+    assert missing.exit_code == 1 and "does not exist: `xfer ingest --store" in str(missing.exception)
+    (tmp_path / "file").write_text("")
+    a_file = runner.invoke(app, ["motions", "--store", str(tmp_path / "file")])
+    assert a_file.exit_code == 1 and "a file, not a store folder" in str(a_file.exception)
+    (tmp_path / "empty").mkdir()
+    empty = runner.invoke(app, ["motions", "--store", str(tmp_path / "empty")])
+    assert empty.exit_code == 1 and "is not a motion store (no info.json or catalog.parquet)" in str(empty.exception)
+    store = tmp_path / "store"
+    assert runner.invoke(app, ["ingest", "--store", str(store)]).exit_code == 0
+    (store / "catalog.parquet").write_bytes(b"PAR1 torn")
+    corrupt = runner.invoke(app, ["motions", "--store", str(store)])
+    assert corrupt.exit_code == 1 and "catalog.parquet: not a readable motion catalog" in str(corrupt.exception)
+
+
+def test_an_unforeseen_failure_is_reported_as_a_bug(monkeypatch, capsys):
+    import robomimic_xfer.cli as cli
+
+    def broken():
+        raise RuntimeError("something nobody foresaw")
+
+    monkeypatch.setattr(cli, "app", broken)
+    with pytest.raises(SystemExit) as stopped:
+        cli.main()
+    stderr = capsys.readouterr().err
+    assert stopped.value.code == 2 and "RuntimeError: something nobody foresaw" in stderr and "This is a bug in robomimic-xfer" in stderr

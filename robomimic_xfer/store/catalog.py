@@ -8,6 +8,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..errors import XferError
 from .atomic import write_parquet_atomic
 
 CATALOG_SCHEMA = pa.schema(
@@ -41,7 +42,11 @@ def read_catalog(path: Path) -> pd.DataFrame:
     """The catalog as a DataFrame (empty, with every column, when the store has no motions yet)."""
     if not path.exists():
         return CATALOG_SCHEMA.empty_table().to_pandas()
-    return pq.read_table(path, schema=CATALOG_SCHEMA).to_pandas()
+    try:
+        return pq.read_table(path, schema=CATALOG_SCHEMA).to_pandas()
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        raise XferError(f"{path}: not a readable motion catalog ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); "
+                        "the motion files beside it are untouched") from exc
 
 
 def write_catalog(rows: pd.DataFrame, path: Path, metadata: dict[bytes, bytes]) -> None:

@@ -52,9 +52,20 @@ class MotionStore:
 
     def __init__(self, root: str | os.PathLike | None = None):
         self.root = resolve_store_path(root)
+        if self.root.exists() and not self.root.is_dir():
+            raise XferError(f"--store {self.root}: a file, not a store folder")
         self.catalog_path = self.root / "catalog.parquet"
         self._lock = FileLock(str(self.root / "catalog.lock"), timeout=LOCK_TIMEOUT_S)
         self._check_info()
+
+    @classmethod
+    def existing(cls, root: str | os.PathLike | None = None) -> "MotionStore":
+        """The store at ``root``, which must already be one (every verb but ``xfer ingest``, which makes stores)."""
+        store = cls(root)
+        if not (store.root / "info.json").is_file() and not store.catalog_path.is_file():
+            what = "does not exist" if not store.root.exists() else "is not a motion store (no info.json or catalog.parquet)"
+            raise XferError(f"--store {store.root} {what}: `xfer ingest --store {store.root}` makes one")
+        return store
 
     def _check_info(self) -> None:
         info_path = self.root / "info.json"
