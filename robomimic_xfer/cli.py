@@ -352,6 +352,51 @@ def view(
     out.print(how_to_open(path), highlight=False, soft_wrap=True)
 
 
+store_app = typer.Typer(help="The motion store: check it, and rebuild its catalog from the motion files.", no_args_is_help=True)
+app.add_typer(store_app, name="store")
+
+
+def _store_folder(store: Path) -> MotionStore:
+    """A store folder for check and repair: one with a catalog, an info.json or motion files, whatever their state."""
+    motion_store = MotionStore(store)
+    if not any((motion_store.root / name).exists() for name in ("catalog.parquet", "info.json", "motions")):
+        raise XferError(f"--store {motion_store.root}: no motion store there (no catalog.parquet, info.json or motions/)")
+    return motion_store
+
+
+@store_app.command("check")
+def store_check(store: StoreOption = Path(DEFAULT_STORE)) -> None:
+    """Compare the catalog with the motion files; exit 1 when anything is wrong (read-only)."""
+    from .store.integrity import check_store
+
+    motion_store = _store_folder(store)
+    report = check_store(motion_store)
+    for problem in report.problems:
+        out.print(f"[yellow]problem[/yellow] {problem}", highlight=False, soft_wrap=True)
+    if report.problems:
+        out.print(f"{len(report.problems)} problem(s) in {motion_store.root}: `xfer store repair --store {motion_store.root}` fixes them")
+        raise typer.Exit(1)
+    out.print(f"store {motion_store.root}: {report.motions} motion(s), catalog and motion files agree")
+
+
+@store_app.command("repair")
+def store_repair(store: StoreOption = Path(DEFAULT_STORE)) -> None:
+    """Rebuild the catalog from the motion files (the old catalog is kept aside, no motion file is deleted)."""
+    from .store.integrity import repair_store
+
+    motion_store = _store_folder(store)
+    report = repair_store(motion_store)
+    lines = [f"catalog rebuilt: {report.motions} motion(s) in {motion_store.catalog_path}"]
+    if report.old_catalog:
+        lines.append(f"the previous catalog is kept as {report.old_catalog}")
+    lines += [f"dropped (its motion file is missing): {motion_id}" for motion_id in report.dropped]
+    lines += [f"listed again: {path}" for path in report.added]
+    lines += [f"left out (unreadable, kept on disk): {path}" for path in report.unreadable]
+    lines += [f"removed temporary file: {path}" for path in report.removed_temporary]
+    for line in lines:
+        out.print(line, highlight=False, soft_wrap=True)
+
+
 robots_app = typer.Typer(help="Robots from YAML: list, show and check the robot descriptions.", no_args_is_help=True)
 app.add_typer(robots_app, name="robots")
 RobotArgument = Annotated[str, typer.Argument(help="A shipped robot's name (see `xfer robots list`) or a robot YAML path.")]

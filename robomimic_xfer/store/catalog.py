@@ -46,7 +46,7 @@ def read_catalog(path: Path) -> pd.DataFrame:
         return pq.read_table(path, schema=CATALOG_SCHEMA).to_pandas()
     except (pa.ArrowException, OSError, ValueError) as exc:
         raise XferError(f"{path}: not a readable motion catalog ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); "
-                        "the motion files beside it are untouched") from exc
+                        "the motion files are untouched: `xfer store repair` rebuilds it from them") from exc
 
 
 def write_catalog(rows: pd.DataFrame, path: Path, metadata: dict[bytes, bytes]) -> None:

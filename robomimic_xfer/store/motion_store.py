@@ -41,7 +41,7 @@ def resolve_store_path(path: str | os.PathLike | None = None) -> Path:
     return Path(path or os.environ.get(STORE_ENV) or DEFAULT_STORE)
 
 
-def _file_metadata() -> dict[bytes, bytes]:
+def file_metadata() -> dict[bytes, bytes]:
     from .. import __version__
 
     return {b"xfer.schema_version": str(SCHEMA_VERSION).encode(), b"xfer.toolkit_version": __version__.encode()}
@@ -115,22 +115,26 @@ class MotionStore:
                     rows = self._commit(motion, rows)
         return added
 
-    def _commit(self, motion: Motion, rows: pd.DataFrame) -> pd.DataFrame:
-        """Write the motion file, then the catalog with its row: the order that keeps a crash harmless."""
+    def ensure_info(self) -> None:
+        """Write ``info.json`` (format and schema version) if the store has none yet."""
         if not (self.root / "info.json").exists():
             info = {"format": STORE_FORMAT, "schema_version": SCHEMA_VERSION}
             write_text_atomic(json.dumps(info, indent=2) + "\n", self.root / "info.json")
+
+    def _commit(self, motion: Motion, rows: pd.DataFrame) -> pd.DataFrame:
+        """Write the motion file, then the catalog with its row: the order that keeps a crash harmless."""
+        self.ensure_info()
         path = self.motion_path(motion.stage, motion.robot, motion.motion_id)
         write_parquet_atomic(self._frames_table(motion), path)
         row = pd.DataFrame([motion.catalog_row() | {"path": path.relative_to(self.root).as_posix()}])
         rows = row if rows.empty else pd.concat([rows, row], ignore_index=True)
-        write_catalog(rows, self.catalog_path, _file_metadata())
+        write_catalog(rows, self.catalog_path, file_metadata())
         return rows
 
     def _frames_table(self, motion: Motion) -> pa.Table:
         ids = pa.DictionaryArray.from_arrays(pa.array(np.zeros(motion.num_frames, np.int32)), pa.array([motion.motion_id]))
         columns = {"motion_id": ids} | {name: pa.array(motion.frames[name].to_numpy()) for name in motion.frames.columns}
-        metadata = _file_metadata() | {b"xfer.motion": json.dumps(motion.catalog_row()).encode()}
+        metadata = file_metadata() | {b"xfer.motion": json.dumps(motion.catalog_row()).encode()}
         return pa.table(columns).replace_schema_metadata(metadata)
 
     def row(self, motion_id: str) -> pd.Series:

@@ -1,0 +1,124 @@
+"""Store integrity: what is wrong with a store (``xfer store check``) and a catalog rebuilt from its motion files
+(``xfer store repair``).
+
+Every motion file carries its own catalog row in its Parquet metadata (``xfer.motion``), so the catalog can always
+be rebuilt from the files. Repair never deletes data: the old catalog is renamed aside, rows whose file is gone are
+dropped from the new catalog, complete files the catalog missed are listed again, and only the temporary files of
+interrupted writes are removed.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from ..errors import XferError
+from .catalog import CATALOG_SCHEMA, read_catalog, write_catalog
+from .motion_store import MotionStore, file_metadata
+
+ROW_KEY = b"xfer.motion"
+
+
+@dataclass
+class StoreReport:
+    """What ``check_store`` found; ``problems`` is empty for a sound store."""
+
+    motions: int = 0  # catalog rows
+    catalog_error: str | None = None
+    missing_files: list[str] = field(default_factory=list)  # catalog rows whose motion file is gone
+    unlisted: list[str] = field(default_factory=list)  # complete motion files the catalog does not list
+    unreadable: list[str] = field(default_factory=list)  # motion files that are not readable or carry no row
+    temporary: list[str] = field(default_factory=list)  # leftovers of interrupted writes
+
+    @property
+    def problems(self) -> list[str]:
+        lines = [f"catalog: {self.catalog_error}"] if self.catalog_error else []
+        lines += [f"listed, but its motion file is missing: {motion_id}" for motion_id in self.missing_files]
+        lines += [f"motion file not in the catalog: {path}" for path in self.unlisted]
+        lines += [f"unreadable motion file: {path}" for path in self.unreadable]
+        lines += [f"temporary file of an interrupted write: {path}" for path in self.temporary]
+        return lines
+
+
+def _stored_row(path: Path) -> dict | None:
+    """The catalog row a motion file carries, or None when the file cannot be read or has none."""
+    try:
+        metadata = pq.read_schema(path).metadata or {}
+        return json.loads(metadata[ROW_KEY])
+    except (pa.ArrowException, OSError, KeyError, ValueError):
+        return None
+
+
+def _motion_files(store: MotionStore) -> list[Path]:
+    return sorted((store.root / "motions").glob("stage=*/robot=*/*.parquet"))
+
+
+def _temporary_files(store: MotionStore) -> list[Path]:
+    return sorted(path for path in store.root.rglob(".*.tmp") if path.is_file())
+
+
+def _relative(store: MotionStore, path: Path) -> str:
+    return path.relative_to(store.root).as_posix()
+
+
+def check_store(store: MotionStore) -> StoreReport:
+    """Compare the catalog with the motion files; read-only."""
+    report = StoreReport()
+    try:
+        rows = read_catalog(store.catalog_path)
+    except XferError as exc:
+        report.catalog_error, rows = str(exc), None
+    files = {_relative(store, path): path for path in _motion_files(store)}
+    if rows is not None:
+        report.motions = len(rows)
+        report.missing_files = [row.motion_id for row in rows.itertuples() if row.path not in files]
+    listed = set() if rows is None else set(rows["path"])
+    for relative, path in files.items():
+        if _stored_row(path) is None:
+            report.unreadable.append(relative)
+        elif relative not in listed:
+            report.unlisted.append(relative)
+    report.temporary = [_relative(store, path) for path in _temporary_files(store)]
+    return report
+
+
+@dataclass
+class RepairReport:
+    motions: int  # rows in the rebuilt catalog
+    old_catalog: Path | None  # where the previous catalog was moved
+    dropped: list[str]  # rows whose motion file was gone
+    added: list[str]  # motion files listed again
+    unreadable: list[str]  # motion files left out (not readable, or without their row)
+    removed_temporary: list[str]
+
+
+def repair_store(store: MotionStore) -> RepairReport:
+    """Rebuild the catalog from the motion files (under the writers' lock)."""
+    store.root.mkdir(parents=True, exist_ok=True)
+    with store._lock:
+        before = check_store(store)
+        rows, unreadable = [], []
+        for path in _motion_files(store):
+            row = _stored_row(path)
+            if row is None:
+                unreadable.append(_relative(store, path))
+                continue
+            rows.append({name: row.get(name) for name in CATALOG_SCHEMA.names} | {"path": _relative(store, path)})
+        old = None
+        if store.catalog_path.exists():
+            old = store.catalog_path.with_name(f"{store.catalog_path.name}.old-{time.strftime('%Y%m%d-%H%M%S')}")
+            store.catalog_path.rename(old)
+        frame = pd.DataFrame(rows, columns=CATALOG_SCHEMA.names) if rows else CATALOG_SCHEMA.empty_table().to_pandas()
+        write_catalog(frame, store.catalog_path, file_metadata())
+        store.ensure_info()
+        removed = []
+        for path in _temporary_files(store):
+            path.unlink(missing_ok=True)
+            removed.append(_relative(store, path))
+    return RepairReport(len(rows), old, before.missing_files, before.unlisted, unreadable, removed)
