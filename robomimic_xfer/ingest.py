@@ -72,8 +72,10 @@ def ingest(
     if fmt not in card.formats:
         raise XferError(f"dataset card {card.name} does not describe {fmt} input (it lists {', '.join(card.formats)})")
     motions, bad = read_motions(location, fmt, card, show_progress)
-    if bad and not skip_bad:
+    if bad and (not skip_bad or not motions):
         raise IngestError(bad)
+    if not motions:
+        raise XferError(f"{location}: no motion episodes in it ({fmt}, dataset card {card.name}); nothing stored")
     report = IngestReport(bad=bad)
     for motion, added in zip(motions, store.add_many(motions)):
         (report.added if added else report.existing).append(motion.motion_id)

@@ -47,6 +47,22 @@ def decode_frames(card: DatasetCard, matrix: np.ndarray, where: str, vector_name
     return data
 
 
+FPS_RANGE = (1.0, 2000.0)  # frames per second a motion may have: one frame a second to one per half millisecond
+PLAUSIBLE_LIMITS = {"joint_pos": 2 * np.pi, "joint_vel": 200.0}  # rad, rad/s: beyond these no joint ever moves
+
+
+def _check_plausible(data: dict[str, np.ndarray], where: str) -> None:
+    """Refuse joint angles or speeds no robot reaches (a corrupt or mis-scaled file), naming the step and column."""
+    for column, values in data.items():
+        field = next((name for name in PLAUSIBLE_LIMITS if column.startswith(name + "_")), None)
+        if field is None:
+            continue
+        outside = np.abs(values) > PLAUSIBLE_LIMITS[field]
+        if outside.any():
+            step = int(np.argmax(outside))
+            raise BadInputError(where, f"step {step}, {column}: {float(values[step]):g}, expected at most {PLAUSIBLE_LIMITS[field]:g} in magnitude")
+
+
 def _base_quaternion(card: DatasetCard, values: np.ndarray, where: str) -> np.ndarray:
     norms = np.linalg.norm(values, axis=1)
     if (np.abs(norms - 1.0) > 1e-2).any():
@@ -69,7 +85,10 @@ def motion_from_frames(
     vector_name: str,
 ) -> Motion:
     """A raw motion of ``card.robot`` from one episode's (steps, frame_width) matrix."""
+    if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
+        raise BadInputError(where, f"{fps:g} frames per second (a frame every {1.0 / fps:g} s), expected {FPS_RANGE[0]:g}-{FPS_RANGE[1]:g}")
     data = decode_frames(card, matrix, where, vector_name)
+    _check_plausible(data, where)
     canonical = sorted(card.canonical_joints, key=CANONICAL_JOINTS.index)
     by_canonical = {joint.canonical: joint.name for joint in card.joints}
     return build_motion(

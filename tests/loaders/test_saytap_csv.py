@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 
-from robomimic_xfer.errors import BadInputError
+from robomimic_xfer.dataset_card import card_path
+from robomimic_xfer.errors import BadInputError, XferError
 from robomimic_xfer.ingest import IngestError, ingest
 from robomimic_xfer.loaders import detect_format
 from tests.conftest import EXCERPT_FILES
@@ -81,3 +83,37 @@ def test_skip_bad_stores_the_good_files_of_a_folder(tmp_path, excerpts_dir, stor
     report = ingest(str(folder), store, skip_bad=True)
     assert len(report.added) == 1 and "short.csv" in str(report.bad[0])
     assert list(store.catalog()["label"]) == ["good"]
+
+
+@pytest.mark.parametrize(("column", "value", "message"), [
+    (6, "1e308", r"step 3, joint_pos_FL_HAA: 1e\+308, expected at most 6.28319 in magnitude"),
+    (18, "-5000", r"step 3, joint_vel_FL_HAA: -5000, expected at most 200 in magnitude"),
+])
+def test_physically_absurd_values_are_refused(tmp_path, excerpts_dir, store, column, value, message):
+    def poison(lines):
+        cells = lines[3].split(",")
+        cells[column] = value
+        return lines[:3] + [",".join(cells)] + lines[4:]
+
+    with pytest.raises(IngestError, match=r"edited.csv: " + message):
+        ingest(str(_write(tmp_path, excerpts_dir, poison)), store)
+    assert store.catalog().empty
+
+
+def test_absurd_frame_rates_are_refused(tmp_path, excerpts_dir, store):
+    card = yaml.safe_load(card_path("utokyo_saytap").read_text()) | {"fps": 1e300}
+    (tmp_path / "card.yaml").write_text(yaml.safe_dump(card))
+    with pytest.raises(IngestError, match=r"1e\+300 frames per second .*expected 1-2000"):
+        ingest(str(excerpts_dir / EXCERPT_FILES[0]), store, dataset=str(tmp_path / "card.yaml"))
+
+
+def test_an_input_without_motions_is_an_error_even_with_skip_bad(tmp_path, store, monkeypatch):
+    folder = tmp_path / "all-bad"
+    folder.mkdir()
+    (folder / "bad.csv").write_text("1,2\n")
+    with pytest.raises(IngestError, match="bad.csv"):
+        ingest(str(folder), store, skip_bad=True)  # nothing good to store: not a success with 0 added
+    monkeypatch.setattr("robomimic_xfer.ingest.read_motions", lambda *args: ([], []))
+    with pytest.raises(XferError, match="all-bad: no motion episodes in it"):
+        ingest(str(folder), store)
+    assert store.catalog().empty
