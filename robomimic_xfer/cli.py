@@ -213,6 +213,17 @@ def train(
     out.print(f"trained {target} on {motion}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
 
 
+def _check_output_file(path: Path | None, option: str) -> None:
+    """Refuse an output path that cannot become a file, before any work is done."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise XferError(f"{option} {path}: a folder; give a file name")
+    blocking = next((parent for parent in path.parents if parent.exists()), None)
+    if blocking is not None and not blocking.is_dir():
+        raise XferError(f"{option} {path}: {blocking} is a file, not a folder")
+
+
 def _retargeted(store: MotionStore, robot: str, motion: str, method: str) -> str:
     """The id of ``motion`` retargeted for ``robot``: itself when it already is, else retargeted now by ``method``."""
     from .retarget.pipeline import retarget_many
@@ -239,6 +250,7 @@ def eval_(
     from .evaluate import evaluate_open_loop, evaluate_run, load_protocol, write_result
     from .evaluate.report import metrics_table, open_loop_warning
 
+    _check_output_file(output, "--out")
     settings = load_protocol(protocol)
     motion_store = MotionStore.existing(store)
     if (run_dir is None) == (baseline is None):
@@ -336,6 +348,7 @@ def view(
     from .viz.recording import record_motion, record_run
     from .viz.viewer import display_available, how_to_open, open_viewer, serve_web as serve
 
+    _check_output_file(save, "--save")
     motion_store = MotionStore.existing(store)
     target = motion_id_or_run_dir
     with err.status(f"recording {target}"):

@@ -124,3 +124,13 @@ def test_an_unforeseen_failure_is_reported_as_a_bug(monkeypatch, capsys):
         cli.main()
     stderr = capsys.readouterr().err
     assert stopped.value.code == 2 and "RuntimeError: something nobody foresaw" in stderr and "This is a bug in robomimic-xfer" in stderr
+
+
+@pytest.mark.parametrize("verb", [["eval", "--baseline", "open-loop", "--robot", "solo8", "--motion", "m"], ["view", "m"]])
+def test_an_output_path_that_cannot_be_a_file_is_refused_first(tmp_path, verb):
+    option = "--out" if verb[0] == "eval" else "--save"
+    folder = runner.invoke(app, [*verb, option, str(tmp_path), "--store", str(tmp_path / "no-store")])
+    assert folder.exit_code == 1 and f"{option} {tmp_path}: a folder; give a file name" in str(folder.exception)
+    (tmp_path / "file").write_text("")
+    under_a_file = runner.invoke(app, [*verb, option, str(tmp_path / "file" / "result"), "--store", str(tmp_path / "no-store")])
+    assert under_a_file.exit_code == 1 and "is a file, not a folder" in str(under_a_file.exception)
