@@ -52,12 +52,16 @@ def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
 
 
 def frame_width(location: str) -> int | None:
-    """The number of values per frame of the first readable clip (to pick a dataset card), or None."""
+    """The number of values per frame of the first readable clip (to pick a dataset card); when no clip is
+    readable, the first clip's error (what is wrong with the input, not that no card fits it)."""
+    first_error = None
     for path in input_files(location, SUFFIXES):
         try:
             return read_clip(path)[0].shape[1]
-        except BadInputError:
-            continue
+        except BadInputError as exc:
+            first_error = first_error or exc
+    if first_error is not None:
+        raise first_error
     return None
 
 

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from robomimic_xfer.errors import BadInputError
 from robomimic_xfer.ingest import IngestError, ingest
 from tests.conftest import shared_path
 
@@ -86,3 +87,10 @@ def test_a_card_is_picked_by_frame_width_or_refused(tmp_path, store):
     path.write_text(json.dumps({"FrameDuration": 0.02, "Frames": [[0.0] * 25]}))
     with pytest.raises(Exception, match="no single dataset card fits deepmimic frames of 25 values"):
         ingest(str(path), store)
+
+
+def test_picking_a_card_reports_what_is_wrong_with_the_clip(tmp_path, store):
+    path = tmp_path / "zero.txt"
+    path.write_text(json.dumps({"FrameDuration": 0, "Frames": [[0.0] * 19]}))
+    with pytest.raises(BadInputError, match="zero.txt: FrameDuration is 0, expected a positive number of seconds"):
+        ingest(str(path), store)  # not "no single dataset card fits deepmimic frames of None values"
