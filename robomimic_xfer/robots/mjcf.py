@@ -29,6 +29,7 @@ from .. import __version__
 from ..canonical import LEGS
 from ..store.atomic import write_text_atomic
 from .morphology import Morphology, load_morphology
+from .mujoco_log import route_mujoco_warnings
 from .urdf import UrdfSource
 
 TIMESTEP = 0.001
@@ -308,5 +309,6 @@ def _cached_sim_model(path: Path, mtime: float) -> SimModel:
 
 def load_sim_model(name_or_path: str | Path) -> SimModel:
     """The MuJoCo model of a shipped robot (by name) or a robot YAML (by path), cached in memory and on disk."""
+    route_mujoco_warnings()
     morphology = load_morphology(name_or_path)
     return _cached_sim_model(morphology.spec.path, morphology.spec.path.stat().st_mtime)
