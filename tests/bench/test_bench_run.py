@@ -9,7 +9,6 @@ import sys
 import time
 
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from robomimic_xfer.bench.cell import RESULT_FILE
@@ -17,7 +16,6 @@ from robomimic_xfer.bench.leaderboard import check_tables
 from robomimic_xfer.bench.runner import BenchProgress, run_suite
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
-from robomimic_xfer.sim.task import task_path
 from robomimic_xfer.yaml_config import ConfigError
 from tests.bench.conftest import write_suite
 
@@ -65,19 +63,20 @@ def test_local_ray_end_to_end(tmp_path):
     assert document["cells"][1]["training"]["iterations"] == 2 and check_tables(loaded) == []
 
 
-def test_failures_and_bad_requests_are_reported(tmp_path):
+def test_failures_and_bad_requests_are_reported(tmp_path, monkeypatch):
     with pytest.raises(ConfigError, match=r"tiny.yaml: motions.0: no raw motion labelled 'moonwalk' .*labels there: bound forward slowly"):
         run_suite(write_suite(tmp_path, motions=["moonwalk"]), tmp_path / "bench")
     with pytest.raises(ConfigError, match=r"tiny.yaml: method .*: task: .*missing-task.yaml: cannot read"):
         write_suite(tmp_path, task="missing-task.yaml")
-    task = yaml.safe_load(task_path().read_text())
-    task["pca"]["window"] = 100000  # a valid task, but longer than any motion: the PCA cell fails when it trains
-    (tmp_path / "task.yaml").write_text(yaml.safe_dump(task))
-    broken = write_suite(tmp_path, task="task.yaml")
+    def training_fails(*args, **kwargs):
+        raise RuntimeError("the trainer broke")
+
+    monkeypatch.setattr("robomimic_xfer.train.runner.train", training_fails)  # one worker runs the cells in-process
+    broken = write_suite(tmp_path)
     progress, seen = counting_progress()
-    with pytest.raises(XferError, match=r"cells failed .*\n.*ppo-pca-mask-seed0: pca.window 100000: no reference motion"):
+    with pytest.raises(XferError, match=r"cells failed .*\n.*ppo-mask-seed0: the trainer broke"):
         run_suite(broken, tmp_path / "bench", workers=1, progress=progress)
-    assert len(seen["finished"]) == 3 and not broken.json_path.exists()  # the other cells ran and are kept
+    assert len(seen["finished"]) == 2 and not broken.json_path.exists()  # the open-loop cells ran and are kept
     outcome = CliRunner().invoke(app, ["bench", str(broken.path), "--executor", "slurm"])
     assert outcome.exit_code == 1 and "expected one of local, ray" in str(outcome.exception)
 
