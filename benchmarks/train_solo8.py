@@ -24,9 +24,9 @@ from robomimic_xfer.evaluate.harness import evaluation_with_rollouts, load_polic
 from robomimic_xfer.evaluate.report import format_metric  # noqa: E402
 from robomimic_xfer.ingest import ingest  # noqa: E402
 from robomimic_xfer.retarget.pipeline import retarget_many  # noqa: E402
+from robomimic_xfer.run_dir import RunDir  # noqa: E402
 from robomimic_xfer.sim.task import load_task  # noqa: E402
 from robomimic_xfer.store import MotionStore  # noqa: E402
-from robomimic_xfer.run_dir import RunDir  # noqa: E402
 from robomimic_xfer.train.runner import TrainRequest, train, with_budget  # noqa: E402
 
 COLUMNS = ("joint_rmse_rad", "contact_match", "nonfoot_contact_fraction", "dtw_joint_rad", "orientation_error_rad", "forward_mps", "falls")

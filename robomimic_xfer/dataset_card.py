@@ -9,20 +9,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
-from .yaml_config import load_yaml_model, shipped_names, shipped_or_path
+from .yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 CARDS_DIR = Path(__file__).resolve().parent.parent / "datasets"
 FORMATS = ("rlds", "saytap-csv", "deepmimic")
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class JointMapping(_Strict):
+class JointMapping(StrictModel):
     """One joint of the data, in data order: the robot's joint name, its canonical name and its conversion."""
 
     name: str
@@ -38,7 +34,7 @@ class JointMapping(_Strict):
         return value
 
 
-class RldsKeys(_Strict):
+class RldsKeys(StrictModel):
     """Where an RLDS episode keeps its frame vector, its label and its source file (``/``-separated feature paths)."""
 
     dataset_name: str
@@ -47,7 +43,7 @@ class RldsKeys(_Strict):
     source_file: str | None = None
 
 
-class DatasetCard(_Strict):
+class DatasetCard(StrictModel):
     """A motion source: what it is, its licence, and how one frame vector maps to canonical store columns."""
 
     name: str

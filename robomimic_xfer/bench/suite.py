@@ -11,18 +11,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
-from ..yaml_config import ConfigError, load_yaml_model, shipped_names, shipped_or_path
+from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 LEADERBOARDS_DIR = Path(__file__).resolve().parents[2] / "leaderboards"
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Method(_Strict):
+class Method(StrictModel):
     name: str = Field(min_length=1)  # row label in the tables
     retarget: Literal["mask", "ik"]  # how the Go1 reference becomes the target's
     policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
@@ -31,7 +27,7 @@ class Method(_Strict):
     overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
 
 
-class Budget(_Strict):
+class Budget(StrictModel):
     minutes: float | None = Field(default=None, gt=0)  # wall-clock training time per trained cell
     iterations: int | None = Field(default=None, gt=0)  # PPO iterations per trained cell
     envs: int | None = Field(default=None, gt=0)  # parallel robot copies (default: the task's)
@@ -43,7 +39,7 @@ class Budget(_Strict):
         return self
 
 
-class Suite(_Strict):
+class Suite(StrictModel):
     description: str
     dataset: str = "sample"  # what `xfer ingest` reads: "sample" (the bundled SayTap excerpt) or a location
     motions: list[str] = Field(min_length=1)  # raw motions by label (the episode's language instruction)

@@ -9,16 +9,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import Field
 
-from ..yaml_config import load_yaml_model
+from ..yaml_config import StrictModel, load_yaml_model
 
 DEFAULT_PROTOCOL = Path(__file__).with_name("default_protocol.yaml")
 
 
-class EvalProtocol(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
+class EvalProtocol(StrictModel):
     seeds: list[int] = Field(min_length=1)  # one rollout per seed (joint-noise draw) and gain scale
     joint_noise_rad: float = Field(ge=0)  # standard deviation of the starting joint-angle perturbation
     gain_scales: list[float] = Field(min_length=1)  # PD gains (kp and kd) times each of these

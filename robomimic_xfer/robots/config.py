@@ -8,26 +8,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
 from ..canonical import CANONICAL_JOINTS, LEGS, ROBOT_NAME_PATTERN
-from ..yaml_config import ConfigError, load_yaml_model, shipped_names, shipped_or_path
+from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class Standing(_Strict):
+class Standing(StrictModel):
     """The standing pose: every actuated joint's angle by the robot's joint name, and optionally the base height."""
 
     joints: dict[str, float]
     base_height: float | None = Field(default=None, gt=0)
 
 
-class PDGains(_Strict):
+class PDGains(StrictModel):
     """Joint PD gains for u = kp (q_target - q) + kd (qdot_target - qdot), and where the values come from."""
 
     kp: float = Field(gt=0)
@@ -35,7 +31,7 @@ class PDGains(_Strict):
     source: str
 
 
-class TorqueLimits(_Strict):
+class TorqueLimits(StrictModel):
     """Torque limit in Nm for every joint (``default``) and per joint name; the URDF's effort limits when absent."""
 
     default: float | None = Field(default=None, gt=0)
@@ -43,7 +39,7 @@ class TorqueLimits(_Strict):
     source: str
 
 
-class JointLimits(_Strict):
+class JointLimits(StrictModel):
     """Joint position limits in rad, by joint name, replacing the URDF's (e.g. Solo's +-10 rad placeholders)."""
 
     joints: dict[str, tuple[float, float]]
@@ -58,7 +54,7 @@ class JointLimits(_Strict):
         return joints
 
 
-class Overrides(_Strict):
+class Overrides(StrictModel):
     """Replacements for derived values, for URDFs where derivation guesses wrong."""
 
     canonical_joints: dict[str, str] = {}  # robot joint name -> canonical joint (leg and role)
@@ -73,7 +69,7 @@ class Overrides(_Strict):
         return mapping
 
 
-class RobotConfig(_Strict):
+class RobotConfig(StrictModel):
     """One robot: where its URDF is, and what the URDF does not say."""
 
     name: str = Field(pattern=ROBOT_NAME_PATTERN)

@@ -7,13 +7,13 @@ sigmas, terminations on non-foot contact only, no reference state initialisation
 
 from __future__ import annotations
 
-from pathlib import Path
 import math
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
-from ..yaml_config import ConfigError, describe_validation_error, load_yaml_model, shipped_names, shipped_or_path
+from ..yaml_config import ConfigError, StrictModel, describe_validation_error, load_yaml_model, shipped_names, shipped_or_path
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
 
 TASKS_DIR = Path(__file__).with_name("tasks")
@@ -26,21 +26,17 @@ MAX_HOLD_S = 60.0
 MAX_LAYER_WIDTH = 4096
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # every number finite
-
-
-class Control(_Strict):
+class Control(StrictModel):
     action_scale: float = Field(gt=0, le=math.pi)  # rad: angle correction = action_scale * tanh(action)
     velocity_scale: float = Field(ge=0)  # rad/s: velocity correction (eq. 1); 0 leaves velocities uncorrected
     hold_s: float = Field(ge=0, le=MAX_HOLD_S)  # s standing in the reference's first pose before an episode starts
 
 
-class Observation(_Strict):
+class Observation(StrictModel):
     reference_frames: int = Field(default=0, ge=0)  # upcoming reference frames (joint targets, contacts) the actor sees
 
 
-class Rewards(_Strict):
+class Rewards(StrictModel):
     weights: dict[str, Annotated[float, Field(ge=0)]]  # orientation, joints, foot_contact, action_difference, max_torque
     sigmas: dict[str, Annotated[float, Field(gt=0)]]  # orientation (rad), joints (rad), action_difference
     torque_sigma_per_limit: float = Field(gt=0)  # max-torque sigma = this * the robot's torque limit
@@ -66,7 +62,7 @@ class Rewards(_Strict):
         return value
 
 
-class Terminations(_Strict):
+class Terminations(StrictModel):
     nonfoot_contact: bool  # end the episode when a non-foot part touches the floor
     orientation_error_rad: float | None = Field(default=None, gt=0)  # end it past this orientation error
     joint_rmse_rad: float | None = Field(default=None, gt=0)  # end it past this RMS joint angle error
@@ -76,7 +72,7 @@ class Terminations(_Strict):
         return Terminations(nonfoot_contact=False)
 
 
-class PCAReward(_Strict):
+class PCAReward(StrictModel):
     enabled: bool
     window: int = Field(gt=1)
     components: int = Field(gt=0)
@@ -84,7 +80,7 @@ class PCAReward(_Strict):
     weight: float = Field(ge=0)
 
 
-class PPO(_Strict):
+class PPO(StrictModel):
     envs: int = Field(gt=0)
     steps_per_env: int = Field(gt=0)
     iterations: int = Field(gt=0)
@@ -110,7 +106,7 @@ class PPO(_Strict):
         return self
 
 
-class TaskConfig(_Strict):
+class TaskConfig(StrictModel):
     control: Control
     observation: Observation = Observation()
     rewards: Rewards

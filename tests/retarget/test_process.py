@@ -9,8 +9,8 @@ from robomimic_xfer.canonical import LEGS
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.ik import leg_length
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_many, source_replay
-from robomimic_xfer.robots import load_morphology
 from robomimic_xfer.retarget.quality import MIN_FORWARD_CORRELATION, flags
+from robomimic_xfer.robots import load_morphology
 from tests.retarget.conftest import by_label
 
 

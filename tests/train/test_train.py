@@ -15,11 +15,11 @@ import yaml
 from typer.testing import CliRunner
 
 from robomimic_xfer.cli import app
-from robomimic_xfer.evaluate.harness import training_summary
 from robomimic_xfer.errors import XferError
+from robomimic_xfer.evaluate.harness import training_summary
 from robomimic_xfer.retarget.pipeline import retarget_many
-from robomimic_xfer.sim.task import load_task, task_path, with_overrides
 from robomimic_xfer.run_dir import RunDir
+from robomimic_xfer.sim.task import load_task, task_path, with_overrides
 from robomimic_xfer.train.runner import UNBOUNDED_ITERATIONS, TrainingInterrupted, TrainRequest, train, with_budget
 from robomimic_xfer.yaml_config import ConfigError
 from tests.conftest import tiny_task
