@@ -37,6 +37,7 @@ def _broken(tmp_path, edit):
         (lambda c: c["frame"].update(base_lin_vel=[0, 2]), r"frame.base_lin_vel: spans 2 values, expected 3"),
         (lambda c: c.pop("licence"), r"broken.yaml: licence: Field required"),
         (lambda c: c.update(robot="x/../../elsewhere"), r"broken.yaml: robot: String should match pattern"),
+        (lambda c: c.update(fps=float("nan")), r"broken.yaml: fps: Input should be a finite number"),
     ],
 )
 def test_broken_card_errors_name_file_and_key(tmp_path, edit, message):

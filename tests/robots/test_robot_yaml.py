@@ -99,6 +99,7 @@ def test_an_arm_is_refused_clearly(tmp_path):
         (lambda c: c.update(urdf="no_such_robot"), r"urdf: 'no_such_robot' is neither a path ending in .urdf nor"),
         (lambda c: c.update(urdf="missing.urdf"), r"urdf: no URDF file at"),
         (lambda c: c.update(overrides={"canonical_joints": {"FL_HFE": "FL_WING"}}), r"overrides.canonical_joints: .*FL_WING"),
+        (lambda c: c["pd"].update(kp=float("inf")), r"pd.kp: Input should be a finite number"),
     ],
 )
 def test_bad_robot_yaml_errors_name_file_and_key(tmp_path, edit, message):
