@@ -91,3 +91,18 @@ def test_every_suite_key_is_in_the_leaderboards_doc():
     keys = [*Suite.model_fields, *(f"methods[].{key}" for key in Method.model_fields), *(f"budget.{key}" for key in Budget.model_fields)]
     assert not [key for key in keys if f"| `{key}` |" not in text]
     assert not [suite for suite in list_suites() if f"| `{suite}` |" not in text]
+
+
+def test_every_test_named_in_the_reliability_doc_exists():
+    root = DOCS.parent
+    named = []
+    for line in (DOCS / "reliability.md").read_text().splitlines():
+        current = None
+        for path, name in re.findall(r"`(tests/[^`:]+?)(?:::([a-z_0-9]+))?`", line):
+            current = path
+            named.append((path, name))
+        named += [(current, name) for name in re.findall(r"`::([a-z_0-9]+)`", line) if current]
+    assert len(named) > 20
+    missing = [(path, name) for path, name in named
+               if not (root / path).exists() or (name and f"def {name}(" not in (root / path).read_text())]
+    assert missing == []
