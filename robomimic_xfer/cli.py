@@ -307,13 +307,16 @@ def bench(
             raise typer.Exit(1)
         out.print(f"{loaded.markdown_path} and {loaded.json_path.name} are current", highlight=False, soft_wrap=True)
         return
+    folder = folder or Path("runs") / "bench" / loaded.name
+    loaded = loaded.writable(folder)
     if render:
+        if not loaded.json_path.is_file():
+            raise XferError(f"{loaded.json_path}: no results to render yet; run `xfer bench {loaded.name}` first")
         write_text_atomic(render_markdown(json.loads(loaded.json_path.read_text())), loaded.markdown_path)
         out.print(f"wrote {loaded.markdown_path}", highlight=False, soft_wrap=True)
         return
     if executor not in EXECUTORS:
         raise XferError(f"--executor {executor!r}: expected one of {', '.join(EXECUTORS)}")
-    folder = folder or Path("runs") / "bench" / loaded.name
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
         job = bar.add_task(f"bench {loaded.name}", total=None)

@@ -12,9 +12,10 @@ from typing import Literal
 from pydantic import Field, field_validator, model_validator
 
 from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
+from .shipped import shipped_dir
 from .yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
-CARDS_DIR = Path(__file__).resolve().parent.parent / "datasets"
+CARDS_DIR = shipped_dir("datasets")
 FORMATS = ("rlds", "saytap-csv", "deepmimic")
 
 

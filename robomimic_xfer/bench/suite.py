@@ -7,15 +7,16 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 
+from ..shipped import installed_copy, shipped_dir
 from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
-LEADERBOARDS_DIR = Path(__file__).resolve().parents[2] / "leaderboards"
+LEADERBOARDS_DIR = shipped_dir("leaderboards")
 
 
 class Method(StrictModel):
@@ -74,6 +75,7 @@ class LoadedSuite:
     name: str
     path: Path
     suite: Suite
+    tables_dir: Path | None = None  # where its tables are, default beside the suite YAML
 
     @property
     def digest(self) -> str:
@@ -98,11 +100,18 @@ class LoadedSuite:
 
     @property
     def markdown_path(self) -> Path:
-        return self.path.with_suffix(".md")
+        return (self.tables_dir or self.path.parent) / f"{self.path.stem}.md"
 
     @property
     def json_path(self) -> Path:
-        return self.path.with_suffix(".json")
+        return (self.tables_dir or self.path.parent) / f"{self.path.stem}.json"
+
+    def writable(self, bench_folder: Path) -> "LoadedSuite":
+        """The suite with its tables written to ``bench_folder`` when it is a shipped suite of an installed (read-only)
+        copy; otherwise unchanged (a checkout's tables stay beside their YAML, where they are committed)."""
+        if installed_copy() and self.path.resolve().is_relative_to(LEADERBOARDS_DIR.resolve()):
+            return replace(self, tables_dir=bench_folder)
+        return self
 
 
 @dataclass(frozen=True)

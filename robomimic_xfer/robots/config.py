@@ -11,9 +11,10 @@ from pathlib import Path
 from pydantic import Field, field_validator
 
 from ..canonical import CANONICAL_JOINTS, LEGS, ROBOT_NAME_PATTERN
+from ..shipped import shipped_dir
 from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
-ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
+ROBOTS_DIR = shipped_dir("robots")
 
 
 class Standing(StrictModel):
