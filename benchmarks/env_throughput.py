@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -20,16 +19,14 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robomimic_xfer.ingest import ingest  # noqa: E402
-from robomimic_xfer.retarget.pipeline import retarget_many  # noqa: E402
-from robomimic_xfer.robots import load_sim_model  # noqa: E402
-from robomimic_xfer.sim.batch import BatchSim  # noqa: E402
-from robomimic_xfer.sim.env import ImitationEnv  # noqa: E402
-from robomimic_xfer.sim.task import load_task  # noqa: E402
-from robomimic_xfer.store import MotionStore  # noqa: E402
-from robomimic_xfer.train.runner import load_reference  # noqa: E402
+from robomimic_xfer.ingest import ingest
+from robomimic_xfer.retarget.pipeline import retarget_many
+from robomimic_xfer.robots import load_sim_model
+from robomimic_xfer.sim.batch import BatchSim
+from robomimic_xfer.sim.env import ImitationEnv
+from robomimic_xfer.sim.reference import load_reference
+from robomimic_xfer.sim.task import load_task
+from robomimic_xfer.store import MotionStore
 
 
 def raw_steps_per_second(env: ImitationEnv, threads: int, steps: int) -> float:

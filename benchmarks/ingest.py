@@ -25,14 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
+from robomimic_xfer.dataset_card import load_card
+from robomimic_xfer.ingest import SAMPLE_LOCATION, ingest
+from robomimic_xfer.loaders import rlds
+from robomimic_xfer.store import MotionStore
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from robomimic_xfer.ingest import SAMPLE_LOCATION, ingest  # noqa: E402
-from robomimic_xfer.dataset_card import load_card  # noqa: E402
-from robomimic_xfer.loaders import rlds  # noqa: E402
-from robomimic_xfer.store import MotionStore  # noqa: E402
-
 FEATURES = ROOT.parent / "shared" / "data" / "saytap_oxe_metadata" / "1.0.0" / "features.json"
 
 

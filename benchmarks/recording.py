@@ -13,22 +13,19 @@ import argparse
 import json
 import platform
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robomimic_xfer.evaluate.harness import evaluation_with_rollouts  # noqa: E402
-from robomimic_xfer.evaluate.protocol import load_protocol  # noqa: E402
-from robomimic_xfer.ingest import ingest  # noqa: E402
-from robomimic_xfer.retarget.pipeline import retarget_many  # noqa: E402
-from robomimic_xfer.sim.task import load_task  # noqa: E402
-from robomimic_xfer.store import MotionStore  # noqa: E402
-from robomimic_xfer.train.runner import TrainRequest, train  # noqa: E402
-from robomimic_xfer.viz.recording import record_motion  # noqa: E402
-from robomimic_xfer.viz.training_log import TrainingRecording  # noqa: E402
+from robomimic_xfer.evaluate.harness import evaluation_with_rollouts
+from robomimic_xfer.evaluate.protocol import load_protocol
+from robomimic_xfer.ingest import ingest
+from robomimic_xfer.retarget.pipeline import retarget_many
+from robomimic_xfer.sim.task import load_task
+from robomimic_xfer.store import MotionStore
+from robomimic_xfer.train.runner import TrainRequest, train
+from robomimic_xfer.viz.recording import record_motion
+from robomimic_xfer.viz.training_log import TrainingRecording
 
 
 def timed(work) -> float:

@@ -14,7 +14,6 @@ import argparse
 import os
 import platform
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -22,16 +21,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robomimic_xfer.ingest import ingest  # noqa: E402
-from robomimic_xfer.retarget.ik import ik_retarget  # noqa: E402
-from robomimic_xfer.retarget.kinematics import LegKinematics  # noqa: E402
-from robomimic_xfer.retarget.mask import mask_retarget  # noqa: E402
-from robomimic_xfer.retarget.pipeline import open_loop_summary, processed_motion, retarget_motion  # noqa: E402
-from robomimic_xfer.retarget.quality import reference_summary  # noqa: E402
-from robomimic_xfer.robots import load_morphology  # noqa: E402
-from robomimic_xfer.store import MotionStore  # noqa: E402
+from robomimic_xfer.ingest import ingest
+from robomimic_xfer.retarget.ik import ik_retarget
+from robomimic_xfer.retarget.kinematics import LegKinematics
+from robomimic_xfer.retarget.mask import mask_retarget
+from robomimic_xfer.retarget.pipeline import open_loop_summary, processed_motion, retarget_motion
+from robomimic_xfer.retarget.quality import reference_summary
+from robomimic_xfer.robots import load_morphology
+from robomimic_xfer.store import MotionStore
 
 
 def tiled_source(frames: int):

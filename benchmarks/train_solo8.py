@@ -13,21 +13,18 @@ import argparse
 import json
 import platform
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from robomimic_xfer.evaluate import evaluate_open_loop, load_protocol  # noqa: E402
-from robomimic_xfer.evaluate.harness import evaluation_with_rollouts, load_policy  # noqa: E402
-from robomimic_xfer.evaluate.report import format_metric  # noqa: E402
-from robomimic_xfer.ingest import ingest  # noqa: E402
-from robomimic_xfer.retarget.pipeline import retarget_many  # noqa: E402
-from robomimic_xfer.run_dir import RunDir  # noqa: E402
-from robomimic_xfer.sim.task import load_task  # noqa: E402
-from robomimic_xfer.store import MotionStore  # noqa: E402
-from robomimic_xfer.train.runner import TrainRequest, train, with_budget  # noqa: E402
+from robomimic_xfer.evaluate import evaluate_open_loop, load_protocol
+from robomimic_xfer.evaluate.harness import evaluation_with_rollouts, load_policy
+from robomimic_xfer.evaluate.report import format_metric
+from robomimic_xfer.ingest import ingest
+from robomimic_xfer.retarget.pipeline import retarget_many
+from robomimic_xfer.run_dir import RunDir
+from robomimic_xfer.sim.task import load_task
+from robomimic_xfer.store import MotionStore
+from robomimic_xfer.train.runner import TrainRequest, train, with_budget
 
 COLUMNS = ("joint_rmse_rad", "contact_match", "nonfoot_contact_fraction", "dtw_joint_rad", "orientation_error_rad", "forward_mps", "falls")
 

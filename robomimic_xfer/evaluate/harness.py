@@ -18,6 +18,7 @@ from ..errors import XferError
 from ..robots import load_sim_model
 from ..run_dir import RunDir
 from ..sim.pca import MotionPCA
+from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
 from ..store.atomic import write_text_atomic
@@ -98,15 +99,13 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
     """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``;
     ``against_open_loop`` also plays the open-loop baseline on the same model and reference and adds ``open_loop``
     (its tracking metrics) and ``worse_than_open_loop``."""
-    from ..train.runner import load_reference, reference_pca
-
     sim = load_sim_model(robot)
     reference = load_reference(store, robot, motion_id)
     pca_file = None if run_dir is None else RunDir(run_dir).pca_path
     if pca_file is not None and pca_file.is_file():
         pca, pca_source = MotionPCA.from_dict(json.loads(pca_file.read_text())), "run"
     else:
-        pca, pca_source = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints), "store"
+        pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints), "store"
     rollouts = record_rollouts(sim, reference, task, protocol, policy)
     metrics = compute_metrics(rollouts, reference, sim.morphology, pca, protocol)
     result = {

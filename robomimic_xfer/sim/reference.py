@@ -9,6 +9,8 @@ import numpy as np
 from ..canonical import LEGS, field_columns
 from ..errors import XferError
 from ..motion import Motion
+from ..store import MotionStore
+from .pca import MotionPCA, fit_motion_pca, motion_features
 
 
 @dataclass(frozen=True)
@@ -46,3 +48,28 @@ def reference_from_motion(motion: Motion, canonical_joints: list[str]) -> Refere
         base_ang_vel=frames[field_columns("base_ang_vel")].to_numpy(),
         contacts=frames[[f"contact_{leg}" for leg in LEGS]].to_numpy().astype(bool),
     )
+
+
+def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:
+    """The reference of ``motion_id``, which must be retargeted for ``robot`` (a name or robot YAML path)."""
+    from ..robots import load_morphology
+
+    motion = store.load(motion_id)
+    target = load_morphology(robot)
+    if motion.stage != "retargeted" or motion.robot != target.robot:
+        raise XferError(f"motion {motion_id} is {motion.stage} for {motion.robot}; expected a motion retargeted for {target.robot}")
+    return reference_from_motion(motion, target.canonical_joints)
+
+
+def reference_pca(store: MotionStore, robot: str, window: int, components: int, canonical_joints: list[str]) -> MotionPCA:
+    """The motion PCA of every retargeted reference of ``robot`` in the store (the PCA reward's and metric's)."""
+    rows = store.catalog(stage="retargeted", robot=robot)
+    trajectories = []
+    for motion_id in rows["motion_id"]:
+        ref = reference_from_motion(store.load(motion_id), canonical_joints)
+        trajectories.append(motion_features(ref.base_quat, ref.joint_pos, ref.base_lin_vel, ref.base_ang_vel))
+    try:
+        return fit_motion_pca(trajectories, window, components)
+    except ValueError as exc:
+        longest = max((len(trajectory) for trajectory in trajectories), default=0)
+        raise XferError(f"pca.window {window}: {exc} (the longest retargeted motion of {robot} has {longest} frames)") from exc

@@ -24,8 +24,7 @@ from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
 from ..run_dir import POLICY, ResumePoint, RunDir, prepare_new_run, resume_point
 from ..sim.env import ImitationEnv
-from ..sim.pca import MotionPCA, fit_motion_pca, motion_features
-from ..sim.reference import Reference, reference_from_motion
+from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig
 from ..store import MotionStore
 from .vec_env import RslImitationEnv
@@ -81,28 +80,6 @@ def rsl_config(task: TaskConfig) -> dict:
     }
 
 
-def reference_pca(store: MotionStore, robot: str, task: TaskConfig, canonical_joints: list[str]) -> MotionPCA:
-    """The PCA of every retargeted reference of ``robot`` in the store."""
-    rows = store.catalog(stage="retargeted", robot=robot)
-    trajectories = []
-    for motion_id in rows["motion_id"]:
-        ref = reference_from_motion(store.load(motion_id), canonical_joints)
-        trajectories.append(motion_features(ref.base_quat, ref.joint_pos, ref.base_lin_vel, ref.base_ang_vel))
-    try:
-        return fit_motion_pca(trajectories, task.pca.window, task.pca.components)
-    except ValueError as exc:
-        longest = max((len(trajectory) for trajectory in trajectories), default=0)
-        raise XferError(f"pca.window {task.pca.window}: {exc} (the longest retargeted motion of {robot} has {longest} frames)") from exc
-
-
-def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:
-    motion = store.load(motion_id)
-    sim = load_sim_model(robot)
-    if motion.stage != "retargeted" or motion.robot != sim.morphology.robot:
-        raise XferError(f"motion {motion_id} is {motion.stage} for {motion.robot}; expected a motion retargeted for {sim.morphology.robot}")
-    return reference_from_motion(motion, sim.morphology.canonical_joints)
-
-
 def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     """Train into ``request.run_dir``, checkpointing as it goes; returns the exported policy's path. Everything
     is checked (resume checkpoint included) before the run folder is touched; Ctrl-C or SIGTERM saves a checkpoint
@@ -115,7 +92,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     reference = load_reference(store, request.robot, request.motion_id)
     run = RunDir(request.run_dir)
     resume = _resume_point(request, sim.morphology.robot)
-    pca = reference_pca(store, sim.morphology.robot, task, sim.morphology.canonical_joints) if task.pca.enabled else None
+    pca = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints) if task.pca.enabled else None
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
     env = RslImitationEnv(ImitationEnv(sim, reference, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
