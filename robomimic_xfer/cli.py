@@ -296,7 +296,7 @@ def bench(
     from .bench.leaderboard import check_tables, render_markdown
     from .bench.runner import BenchProgress, run_suite
     from .bench.suite import load_suite
-    from .store.atomic import write_text_atomic
+    from .atomic import write_text_atomic
 
     loaded = load_suite(suite)
     if check:

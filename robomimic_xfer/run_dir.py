@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Callable
 
 from .errors import XferError
-from .store.atomic import atomic_open, atomic_path, write_text_atomic
+from .atomic import atomic_open, atomic_path, write_text_atomic
 
 CONFIG = "config.json"
 METRICS = "metrics.jsonl"

@@ -10,7 +10,7 @@ import numpy as np
 from .. import __version__
 from ..evaluate.metrics import METRIC_BY_KEY
 from ..evaluate.report import format_metric
-from ..store.atomic import write_text_atomic
+from ..atomic import write_text_atomic
 from .suite import LoadedSuite, cells
 
 COLUMNS = (

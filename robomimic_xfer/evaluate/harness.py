@@ -21,7 +21,7 @@ from ..sim.pca import MotionPCA
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
-from ..store.atomic import write_text_atomic
+from ..atomic import write_text_atomic
 from .metrics import TRACKING, compute_metrics, worse_than
 from .protocol import EvalProtocol
 from .recording import Policy, Rollouts, record_rollouts

@@ -17,7 +17,6 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field, replace
 from functools import cached_property, lru_cache
@@ -27,7 +26,8 @@ import numpy as np
 
 from .. import __version__
 from ..canonical import LEGS
-from ..store.atomic import write_text_atomic
+from ..atomic import write_text_atomic
+from ..paths import cache_dir
 from .morphology import Morphology, load_morphology
 from .mujoco_log import route_mujoco_warnings
 from .urdf import UrdfSource
@@ -35,7 +35,6 @@ from .urdf import UrdfSource
 TIMESTEP = 0.001
 MESH_FORMATS = (".stl", ".obj", ".msh")
 MIN_EIGENVALUE = 1e-6  # kg m^2, for inertias that are not positive definite
-CACHE_ENV = "XFER_CACHE"
 FOOT_SHANK_FRACTION = 0.25  # a lower-leg contact this fraction of the shank from the foot frame is a foot contact
 
 
@@ -148,13 +147,6 @@ class SimModel:
     @cached_property
     def _foot_distances(self) -> np.ndarray:
         return np.array([self.foot_contact_distance(leg) for leg in LEGS])
-
-
-def cache_dir() -> Path:
-    """``$XFER_CACHE``, else ``$XDG_CACHE_HOME/robomimic-xfer``, else ``~/.cache/robomimic-xfer``."""
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "robomimic-xfer"
 
 
 def patched_urdf(source: UrdfSource) -> tuple[str, list[str]]:

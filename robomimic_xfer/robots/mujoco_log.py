@@ -7,13 +7,13 @@ import time
 import warnings
 from pathlib import Path
 
+from ..paths import cache_dir
+
 LOG_NAME = "mujoco.log"
 _installed = False
 
 
 def log_path() -> Path:
-    from .mjcf import cache_dir
-
     return cache_dir() / LOG_NAME
 
 

@@ -9,7 +9,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import XferError
-from .atomic import write_parquet_atomic
+from ..atomic import write_parquet_atomic
 
 CATALOG_SCHEMA = pa.schema(
     [

@@ -27,7 +27,7 @@ from filelock import FileLock
 from ..canonical import MOTION_ID_PATTERN, ROBOT_NAME_PATTERN
 from ..errors import XferError
 from ..motion import SCHEMA_VERSION, Motion, Provenance
-from .atomic import write_parquet_atomic, write_text_atomic
+from ..atomic import write_parquet_atomic, write_text_atomic
 from .catalog import read_catalog, write_catalog
 
 DEFAULT_STORE = "xfer-store"

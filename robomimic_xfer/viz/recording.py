@@ -22,7 +22,7 @@ from ..run_dir import RunDir
 from ..sim.reference import Reference, reference_from_motion
 from ..sim.task import load_task
 from ..store import MotionStore
-from ..store.atomic import atomic_path
+from ..atomic import atomic_path
 from .blueprint import default_blueprint
 from .curves import log_joint_curves, log_metrics_document, log_series, log_training_line
 from .robot import RobotTrack, time_column

@@ -9,9 +9,9 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 from .. import __version__
-from ..robots.mjcf import cache_dir
+from ..paths import cache_dir
 from ..robots.urdf import UrdfSource
-from ..store.atomic import write_text_atomic
+from ..atomic import write_text_atomic
 
 DRAWABLE_MESHES = (".obj", ".stl", ".gltf", ".glb")
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from robomimic_xfer.robots import load_morphology, load_sim_model
-from robomimic_xfer.robots.mjcf import build_sim_model, cache_dir
+from robomimic_xfer.paths import cache_dir
+from robomimic_xfer.robots.mjcf import build_sim_model
 from robomimic_xfer.robots.stand import stand
 from tests.robots.test_morphology import SHIPPED
 

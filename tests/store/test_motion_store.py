@@ -15,7 +15,8 @@ import pytest
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.ingest import ingest
 from robomimic_xfer.motion import SCHEMA_VERSION
-from robomimic_xfer.store import MotionStore, atomic, motion_store
+from robomimic_xfer import atomic
+from robomimic_xfer.store import MotionStore, motion_store
 from tests.conftest import csv_windows
 
 
