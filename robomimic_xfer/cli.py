@@ -468,6 +468,10 @@ def main() -> None:
     except XferError as exc:
         err.print(f"[red]error:[/red] {exc}", highlight=False, soft_wrap=True)
         sys.exit(1)
+    except OSError as exc:  # the machine's, not the toolkit's: a full disk, a permission, a file gone meanwhile
+        where = f"{exc.filename}: " if exc.filename else ""
+        err.print(f"[red]error:[/red] {where}{exc.strerror or exc}", highlight=False, soft_wrap=True)
+        sys.exit(1)
     except Exception:  # noqa: BLE001 - every foreseen failure is an XferError; this is the report path for the rest
         traceback.print_exc()
         err.print(f"[red]This is a bug in robomimic-xfer {__version__}.[/red] Please report it with the command you ran "

@@ -134,3 +134,19 @@ def test_an_output_path_that_cannot_be_a_file_is_refused_first(tmp_path, verb):
     (tmp_path / "file").write_text("")
     under_a_file = runner.invoke(app, [*verb, option, str(tmp_path / "file" / "result"), "--store", str(tmp_path / "no-store")])
     assert under_a_file.exit_code == 1 and "is a file, not a folder" in str(under_a_file.exception)
+
+
+def test_an_os_error_such_as_a_full_disk_is_one_line(monkeypatch, capsys):
+    import errno
+
+    import robomimic_xfer.cli as cli
+
+    def full_disk():
+        raise OSError(errno.ENOSPC, "No space left on device", "/data/store/catalog.parquet")
+
+    monkeypatch.setattr(cli, "app", full_disk)
+    with pytest.raises(SystemExit) as stopped:
+        cli.main()
+    stderr = capsys.readouterr().err
+    assert stopped.value.code == 1 and "error: /data/store/catalog.parquet: No space left on device" in stderr
+    assert "Traceback" not in stderr

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..canonical import CANONICAL_JOINTS
+from ..errors import XferError
 from .config import RobotSpec, load_robot_spec
 from .urdf import UrdfSource, locate_urdf
 
@@ -120,6 +121,11 @@ def derive_morphology(spec: RobotSpec) -> Morphology:
     import pinocchio as pin
 
     source = locate_urdf(spec)
+    try:
+        source.refuse_declarations()
+        source.read()
+    except XferError as exc:
+        raise spec.error("urdf", str(exc)) from exc
     model = build_pinocchio_model(source, spec)
     actuated = _actuated_joints(model, spec, source)
     chains = _leg_chains(model, actuated, spec, source)

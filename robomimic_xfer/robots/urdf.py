@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import XferError
 from .config import RobotSpec
 
 
@@ -26,7 +27,18 @@ class UrdfSource:
         return path if path.is_file() else None
 
     def read(self) -> ET.Element:
-        return ET.parse(self.path).getroot()
+        try:
+            return ET.parse(self.path).getroot()
+        except ET.ParseError as exc:
+            raise XferError(f"{self.path}: not valid XML ({exc})") from exc
+
+    def refuse_declarations(self) -> None:
+        """A URDF is plain XML: DOCTYPE and ENTITY declarations (entity expansion bombs, external entities) are
+        refused before any parser sees the file."""
+        head = self.path.read_bytes()
+        for declaration in (b"<!DOCTYPE", b"<!ENTITY"):
+            if declaration in head:
+                raise XferError(f"{self.path}: {declaration.decode()} declarations are not allowed in a URDF (plain XML only)")
 
     def collision_only(self, formats: tuple[str, ...]) -> tuple[ET.Element, list[str]]:
         """The URDF without its visuals, collision meshes resolved to absolute paths when their format is one of

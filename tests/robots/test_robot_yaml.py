@@ -111,3 +111,17 @@ def test_bad_robot_yaml_errors_name_file_and_key(tmp_path, edit, message):
 def test_unknown_robot_name_lists_the_shipped_ones():
     with pytest.raises(XferError, match="shipped robots: a1, anymal, anymal_c, go1, go2, solo12, solo8"):
         load_sim_model("spot")
+
+
+@pytest.mark.parametrize(("prefix", "message"), [
+    ('<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY lol "lol">]>\n', r"urdf: .*evil.urdf: <!DOCTYPE declarations are not allowed"),
+    ("<robot name='broken'", r"urdf: .*evil.urdf: not valid XML"),
+])
+def test_a_urdf_with_entity_declarations_or_broken_xml_is_refused(tmp_path, prefix, message):
+    from robomimic_xfer.robots.urdf import example_robot_data_urdf
+
+    original = example_robot_data_urdf("solo8").path.read_text()
+    body = original.split("?>", 1)[1] if original.startswith("<?xml") else original
+    (tmp_path / "evil.urdf").write_text(prefix + ("" if "broken" in prefix else body))
+    with pytest.raises(ConfigError, match=message):
+        load_morphology(_write(tmp_path, "evil", _solo8(lambda c: c.update(name="evil", urdf=str(tmp_path / "evil.urdf")))))
