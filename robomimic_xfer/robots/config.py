@@ -76,6 +76,7 @@ class RobotConfig(StrictModel):
     name: str = Field(pattern=ROBOT_NAME_PATTERN)
     description: str = ""
     urdf: str
+    package_dirs: list[str] = []  # more folders to resolve package:// meshes in (relative to the YAML)
     base_link: str | None = None
     feet: dict[str, str] | None = None
     standing: Standing

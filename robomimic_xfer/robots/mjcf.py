@@ -27,6 +27,7 @@ import numpy as np
 from .. import __version__
 from ..canonical import LEGS
 from ..atomic import write_text_atomic
+from ..errors import XferError
 from ..paths import cache_dir
 from .morphology import Morphology, load_morphology
 from .mujoco_log import route_mujoco_warnings
@@ -189,8 +190,11 @@ def build_spec(morphology: Morphology):
     """The robot as a ``mujoco.MjSpec``: patched URDF, free base, floor, PD actuators, limits."""
     import mujoco
 
-    xml, notes = patched_urdf(morphology.urdf)
     spec_file = morphology.spec
+    try:
+        xml, notes = patched_urdf(morphology.urdf)
+    except XferError as exc:
+        raise spec_file.error("urdf", str(exc)) from exc
     try:
         spec = mujoco.MjSpec.from_string(xml)
     except ValueError as exc:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -53,10 +54,14 @@ class UrdfSource:
                 if mesh is None:
                     continue
                 path = self.resolve(mesh.get("filename", ""))
-                if path is None or path.suffix.lower() not in formats:
+                if path is None:
+                    searched = ", ".join(str(folder) for folder in self.package_dirs) or "none"
+                    raise XferError(f"{self.path}: collision mesh {mesh.get('filename')!r} of link {link.get('name')!r} "
+                                    f"not found (package:// folders searched: {searched}; a robot YAML can add `package_dirs`)")
+                if path.suffix.lower() not in formats:
                     link.remove(collision)
-                    why = "not found" if path is None else f"{path.suffix} is not one of {', '.join(formats)}"
-                    notes.append(f"dropped collision mesh {mesh.get('filename')} of link {link.get('name')} ({why})")
+                    notes.append(f"dropped collision mesh {mesh.get('filename')} of link {link.get('name')} "
+                                 f"({path.suffix} is not one of {', '.join(formats)})")
                 else:
                     mesh.set("filename", str(path))
         return root, notes
@@ -75,6 +80,22 @@ def example_robot_data_urdf(name: str) -> UrdfSource | None:
     return UrdfSource(path, (model_path, model_path.parent.parent, *path.parents))
 
 
+def package_search_dirs() -> list[Path]:
+    """Folders beyond a URDF's own in which ``package://<name>/...`` resolves: each ``ROS_PACKAGE_PATH`` entry and
+    its parent, each ``AMENT_PREFIX_PATH`` prefix's ``share``, and example-robot-data's ``share``."""
+    from example_robot_data import robots_loader
+
+    folders = []
+    for entry in filter(None, os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)):
+        folders += [Path(entry), Path(entry).parent]
+    folders += [Path(prefix) / "share" for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep))]
+    try:
+        folders.append(Path(robots_loader.getModelPath("")).resolve().parent.parent)
+    except OSError:
+        pass  # example-robot-data without its model folder: the other folders still count
+    return folders
+
+
 def locate_urdf(spec: RobotSpec) -> UrdfSource:
     """The URDF named by the robot YAML's ``urdf`` key: a path ending in .urdf (relative to the YAML) or a robot name."""
     urdf = spec.config.urdf
@@ -82,7 +103,8 @@ def locate_urdf(spec: RobotSpec) -> UrdfSource:
         path = (spec.path.parent / urdf).resolve()
         if not path.is_file():
             raise spec.error("urdf", f"no URDF file at {path}")
-        return UrdfSource(path, tuple(path.parents))
+        extra = [(spec.path.parent / folder).resolve() for folder in spec.config.package_dirs]
+        return UrdfSource(path, tuple(dict.fromkeys([*extra, *path.parents, *package_search_dirs()])))
     source = example_robot_data_urdf(urdf)
     if source is None:
         raise spec.error("urdf", f"{urdf!r} is neither a path ending in .urdf nor an example-robot-data robot name")

@@ -125,3 +125,20 @@ def test_a_urdf_with_entity_declarations_or_broken_xml_is_refused(tmp_path, pref
     (tmp_path / "evil.urdf").write_text(prefix + ("" if "broken" in prefix else body))
     with pytest.raises(ConfigError, match=message):
         load_morphology(_write(tmp_path, "evil", _solo8(lambda c: c.update(name="evil", urdf=str(tmp_path / "evil.urdf")))))
+
+
+def test_a_copied_urdf_finds_its_package_meshes_and_a_missing_mesh_is_named(tmp_path):
+    from robomimic_xfer.robots.urdf import example_robot_data_urdf
+
+    content = yaml.safe_load((ROBOTS_DIR / "solo12.yaml").read_text()) | {"name": "my_solo12", "urdf": "solo12.urdf"}
+    urdf = example_robot_data_urdf("solo12").path.read_text()
+    assert "package://example-robot-data/" in urdf
+    (tmp_path / "solo12.urdf").write_text(urdf)  # a plain copy: its meshes are in example-robot-data's share folder
+    checked = runner.invoke(app, ["robots", "check", str(_write(tmp_path, "my_solo12", content))])
+    assert checked.exit_code == 0, checked.output
+    mesh = "package://example-robot-data/robots/solo_description/meshes/stl/solo12/solo12_hip_fe_fl.stl"
+    (tmp_path / "broken.urdf").write_text(urdf.replace(mesh, mesh.replace("hip_fe_fl", "wing")))
+    broken = _write(tmp_path, "broken_solo12", content | {"name": "broken_solo12", "urdf": "broken.urdf"})
+    with pytest.raises(ConfigError, match=r"urdf: .*broken.urdf: collision mesh '.*solo12_wing.stl' of link .* not found "
+                                          r"\(package:// folders searched: .*share"):
+        load_sim_model(broken)
