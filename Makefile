@@ -9,12 +9,13 @@ STAMP := $(VENV)/.installed
 
 .PHONY: setup demo test bench bench-train leaderboards sample clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	# the CPU build of torch first: an unpinned torch pulls a multi-GB CUDA build
-	$(BIN)/pip install --quiet torch==2.13.0
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -c constraints.txt torch==2.13.0
+	# the tested set (constraints.txt) that the committed leaderboards were written with
+	$(BIN)/pip install --quiet -c constraints.txt -e '.[test]'
 	$(BIN)/pip check
 	touch $(STAMP)
 

@@ -293,7 +293,7 @@ def bench(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from .bench.executors import EXECUTORS
-    from .bench.leaderboard import check_tables, render_markdown
+    from .bench.leaderboard import check_tables, render_markdown, version_differences
     from .bench.runner import BenchProgress, run_suite
     from .bench.suite import load_suite
     from .atomic import write_text_atomic
@@ -306,6 +306,8 @@ def bench(
         if problems:
             raise typer.Exit(1)
         out.print(f"{loaded.markdown_path} and {loaded.json_path.name} are current", highlight=False, soft_wrap=True)
+        for difference in version_differences(json.loads(loaded.json_path.read_text())):
+            err.print(f"[yellow]note:[/yellow] {difference} (numbers may differ when rerun)", highlight=False, soft_wrap=True)
         return
     folder = folder or Path("runs") / "bench" / loaded.name
     loaded = loaded.writable(folder)

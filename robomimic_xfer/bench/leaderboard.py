@@ -13,6 +13,30 @@ from ..evaluate.report import format_metric
 from ..atomic import write_text_atomic
 from .suite import LoadedSuite, cells
 
+VERSIONED = ("robomimic-xfer", "mujoco", "torch", "rsl-rl-lib", "numpy", "pin", "example-robot-data-loaders")  # what moves the numbers
+
+
+def installed_versions() -> dict[str, str]:
+    """The installed version of each package in ``VERSIONED`` ("missing" when it is not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    found = {}
+    for name in VERSIONED:
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = "missing"
+    return found
+
+
+def version_differences(document: dict) -> list[str]:
+    """Each package whose installed version differs from the one the tables were written with."""
+    made_with = document.get("versions") or {}
+    installed = installed_versions()
+    return [f"{name}: tables made with {made_with.get(name, 'an unrecorded version')}, installed {installed[name]}"
+            for name in VERSIONED if made_with.get(name) != installed[name]]
+
+
 COLUMNS = (
     "nonfoot_contact_fraction", "nonfoot_contact_events", "contact_match", "joint_rmse_rad", "orientation_error_rad",
     "base_lin_vel_error_mps", "foot_slide_mps", "falls", "completed_fraction", "torque_rms_nm", "cost_of_transport",
@@ -35,6 +59,7 @@ def leaderboard_document(loaded: LoadedSuite, results: list[dict]) -> dict:
         "toolkit_version": __version__,
         "budget": loaded.suite.budget.model_dump(),
         "protocol": {key: value for key, value in first["protocol"].items() if key != "threads"},
+        "versions": installed_versions(),
         "cells": [_cell_entry(by_key[key]) for key in order],
     }
 
@@ -73,6 +98,8 @@ def render_markdown(document: dict) -> str:
     machines = sorted({_machine(entry["training"]) for entry in document["cells"] if entry["training"]})
     if machines:
         lines.append(f"Trained on: {'; '.join(machines)}.")
+    if document.get("versions"):
+        lines.append("Written with " + ", ".join(f"{name} {number}" for name, number in document["versions"].items()) + ".")
     robots = list(dict.fromkeys(entry["robot"] for entry in document["cells"]))
     for robot in robots:
         entries = [entry for entry in document["cells"] if entry["robot"] == robot]

@@ -7,7 +7,9 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from robomimic_xfer.bench.leaderboard import SPEED_MARK, WORSE_MARK, check_tables, leaderboard_document, render_markdown, write_tables
+from robomimic_xfer.bench.leaderboard import (
+    SPEED_MARK, WORSE_MARK, check_tables, installed_versions, leaderboard_document, render_markdown, version_differences, write_tables,
+)
 from robomimic_xfer.bench.suite import cells
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
@@ -121,3 +123,12 @@ def test_rows_off_the_leg_scaled_speed_are_marked(tiny_suite):
     assert any(row.startswith(f"| PPO (mask) {SPEED_MARK} |") for row in rows)  # 0.3 is 33 % below 0.45
     assert any(row.startswith("| PPO + PCA (mask) |") for row in rows)  # 0.5 is 11 % above: unmarked
     assert f"{SPEED_MARK} PPO (mask) moves at +0.300 m/s, more than 30% off the leg-length-scaled recorded speed (+0.450 m/s)." in markdown
+
+
+def test_tables_record_the_versions_they_were_written_with_and_check_names_differences(tiny_suite, monkeypatch):
+    document = leaderboard_document(tiny_suite, fake_results(tiny_suite, NONFOOT))
+    assert document["versions"] == installed_versions() and document["versions"]["mujoco"] != "missing"
+    assert f"mujoco {document['versions']['mujoco']}" in render_markdown(document)
+    assert version_differences(document) == []
+    older = document | {"versions": document["versions"] | {"torch": "1.0.0"}}
+    assert version_differences(older) == [f"torch: tables made with 1.0.0, installed {installed_versions()['torch']}"]
