@@ -3,7 +3,7 @@ name: anymal
 description: ANYbotics ANYmal B, 12 DoF
 urdf: anymal
 base_link: base
-standing:                        # REFERENCE.md section 4: HAA 0, front HFE 0.4 / KFE -0.8, hind HFE -0.4 / KFE 0.8
+standing:                        # docs/robots.md, Sources: HAA 0, front HFE 0.4 / KFE -0.8, hind HFE -0.4 / KFE 0.8
   joints:
     LF_HAA: 0.0
     LF_HFE: 0.4

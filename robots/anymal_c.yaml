@@ -3,7 +3,7 @@ name: anymal_c
 description: ANYbotics ANYmal C, 12 DoF (legs LF, LH, RF, RH; some local joint axes flipped)
 urdf: anymal_c
 base_link: base
-standing:                        # REFERENCE.md section 4: HAA 0, front HFE 0.4 / KFE -0.8, hind HFE -0.4 / KFE 0.8
+standing:                        # docs/robots.md, Sources: HAA 0, front HFE 0.4 / KFE -0.8, hind HFE -0.4 / KFE 0.8
   joints:
     LF_HAA: 0.0
     LF_HFE: 0.4

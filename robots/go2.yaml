@@ -22,6 +22,6 @@ pd:
   kd: 2.0
   source: >-
     Same as go1 (same family, 16 kg).
-    REFERENCE.md section 7: Go1 open-loop replay of the SayTap data with kp 100 / kd 2 (implicitfast, 1 kHz)
+    docs/robots.md, Sources: Go1 open-loop replay of the SayTap data with kp 100 / kd 2 (implicitfast, 1 kHz)
     matched the recorded forward speed (0.31 vs 0.28 m/s); SayTap's own kp 20 / kd 0.5 let the robot sag.
 # torque limits: the URDF's effort limits

@@ -4,7 +4,7 @@ description: Solo12, 12 DoF, about 2.5 kg in the URDF
 urdf: solo12
 base_link: base_link
 standing:                        # as solo8, with HAA 0 (example-robot-data's SRDF "standing" splays HAA 0.1)
-  base_height: 0.24              # REFERENCE.md section 4 (about 0.24 m)
+  base_height: 0.24              # docs/robots.md, Sources (about 0.24 m)
   joints:
     FL_HAA: 0.0
     FL_HFE: 0.8
@@ -24,7 +24,7 @@ pd:
   source: the paper, section IV-B ("common values for Solo8"), as in Opt-Mimic
 torque_limits:
   default: 2.7
-  source: "Solo8's, same motors: Opt-Mimic's simulation limit (REFERENCE.md section 3; hardware about 3.4 Nm); the URDF says 1000"
+  source: "Solo8's, same motors: Opt-Mimic's simulation limit (docs/robots.md, Sources; hardware about 3.4 Nm); the URDF says 1000"
 joint_limits:                    # the URDF's +-10 rad are placeholders
   source: >-
     Not measured hardware stops: HFE and KFE one half-turn either way (Solo's legs can swing through, but more

@@ -3,8 +3,8 @@ name: solo8
 description: Solo8, 8 DoF (HFE and KFE only), about 2.2 kg in the URDF
 urdf: solo8
 base_link: base_link
-standing:                        # REFERENCE.md section 4: front HFE 0.8 / KFE -1.6, hind HFE -0.8 / KFE 1.6 (example-robot-data's SRDF "standing" too)
-  base_height: 0.24              # REFERENCE.md section 4 (about 0.24 m)
+standing:                        # docs/robots.md, Sources: front HFE 0.8 / KFE -1.6, hind HFE -0.8 / KFE 1.6 (example-robot-data's SRDF "standing" too)
+  base_height: 0.24              # docs/robots.md, Sources (about 0.24 m)
   joints:
     FL_HFE: 0.8
     FL_KFE: -1.6
@@ -20,7 +20,7 @@ pd:
   source: the paper, section IV-B ("common values for Solo8"), as in Opt-Mimic
 torque_limits:
   default: 2.7
-  source: Opt-Mimic's Solo8 simulation limit (REFERENCE.md section 3; hardware about 3.4 Nm); the URDF says 1000
+  source: Opt-Mimic's Solo8 simulation limit (docs/robots.md, Sources; hardware about 3.4 Nm); the URDF says 1000
 joint_limits:                    # the URDF's +-10 rad are placeholders
   source: >-
     Not measured hardware stops: HFE and KFE one half-turn either way (Solo's legs can swing through, but more

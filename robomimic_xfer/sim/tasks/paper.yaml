@@ -2,7 +2,7 @@
 # ended on non-foot contact (and a 1 rad orientation error), no reference state initialisation. docs/train.md
 # documents every key.
 control:
-  action_scale: 0.5          # rad; REFERENCE.md section 7: 0.5 tracked joints best
+  action_scale: 0.5          # rad; docs/train.md, "Earlier measurements": 0.5 tracked joints best
   velocity_scale: 0.0        # rad/s; Opt-Mimic corrects angles only; > 0 also corrects velocities (eq. 1)
   hold_s: 2.0                # s standing in the reference's first pose before an episode
 observation:
@@ -14,7 +14,7 @@ rewards:
     foot_contact: 0.3
     action_difference: 0.2
     max_torque: 0.1
-  sigmas:                    # Opt-Mimic (REFERENCE.md section 3)
+  sigmas:                    # Opt-Mimic's (docs/train.md, the task table)
     orientation: 0.14
     joints: 0.3
     action_difference: 0.35
@@ -22,7 +22,7 @@ rewards:
   joint_error: norm          # the norm over all joints (eq. 5)
   foot_contact_match: all    # 1 when all four feet match
 terminations:
-  nonfoot_contact: true      # as Opt-Mimic; REFERENCE.md section 7: this is what removes the knee contacts
+  nonfoot_contact: true      # as Opt-Mimic; docs/train.md, "Earlier measurements": this is what removes the knee contacts
   orientation_error_rad: 1.0
   joint_rmse_rad: null
 reference_state_init: false  # the paper turned it off
@@ -33,7 +33,7 @@ pca:
   sigma: 2.0
   weight: 0.2
 ppo:
-  envs: 32                   # REFERENCE.md section 7: 32 copies did as well as 64 for the same wall time
+  envs: 32                   # docs/train.md, "Earlier measurements": 32 copies did as well as 64 for the same wall time
   steps_per_env: 24
   iterations: 100
   hidden_dims: [128, 128]
