@@ -13,7 +13,10 @@ from rich.table import Table
 
 from . import __version__
 from .canonical import STAGES
+from .bench.executors import EXECUTORS, executor_named
 from .errors import XferError
+from .loaders import LOADERS
+from .retarget.methods import RETARGET_METHODS, methods_help
 from .sim.task import DEFAULT_TASK_NAME, shipped_tasks
 from .store import DEFAULT_STORE, STORE_ENV, MotionStore
 
@@ -61,7 +64,7 @@ def ingest(
     ] = None,
     fmt: Annotated[
         Optional[str],
-        typer.Option("--format", help="rlds, saytap-csv or deepmimic. Default: detected from the path.", show_default=False),
+        typer.Option("--format", help=f"{', '.join(LOADERS)}. Default: detected from the path.", show_default=False),
     ] = None,
     dataset: Annotated[
         Optional[str],
@@ -138,7 +141,7 @@ def process(motion: MotionOption = None, store: StoreOption = Path(DEFAULT_STORE
 def retarget(
     robot: Annotated[str, typer.Option("--robot", help="Target robot: a shipped robot's name or a robot YAML path.", show_default=False)],
     motion: MotionOption = None,
-    method: Annotated[str, typer.Option(help="mask (the paper: copy the joints the target has) or ik (keep the feet's paths).")] = "mask",
+    method: Annotated[str, typer.Option(help=methods_help() + ".")] = "mask",
     own_knees: Annotated[
         bool, typer.Option("--own-knees", help="mask only: mirror the legs whose knees bend the other way on the target.")
     ] = False,
@@ -161,7 +164,7 @@ def train(
     motion: Annotated[
         str, typer.Option("--motion", help="Motion id: retargeted for --robot, or raw/processed (retargeted first).", show_default=False)
     ],
-    method: Annotated[str, typer.Option(help="Retargeting method when --motion is not retargeted yet: mask or ik.")] = "mask",
+    method: Annotated[str, typer.Option(help=f"Retargeting method when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
     task: Annotated[Optional[str], typer.Option(metavar="NAME|YAML", help=f"A shipped task ({', '.join(shipped_tasks())}; default {DEFAULT_TASK_NAME}) or a task YAML path (docs/train.md).", show_default=False)] = None,
     iterations: Annotated[Optional[int], typer.Option(min=1, help="PPO iterations (default: the task's, unless --minutes is given; the paper used 4000).", show_default=False)] = None,
     preset: Annotated[Optional[str], typer.Option(help="quick: 100 iterations, about a minute here.", show_default=False)] = None,
@@ -241,7 +244,7 @@ def eval_(
     baseline: Annotated[Optional[str], typer.Option(help="Evaluate a baseline instead of a run: open-loop.", show_default=False)] = None,
     robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot.", show_default=False)] = None,
     motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not).", show_default=False)] = None,
-    method: Annotated[str, typer.Option(help="With --baseline, when --motion is not retargeted yet: mask or ik.")] = "mask",
+    method: Annotated[str, typer.Option(help=f"With --baseline, when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
     protocol: Annotated[Optional[Path], typer.Option(help="Protocol YAML (default: the shipped protocol, docs/metrics.md).", show_default=False)] = None,
     output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
     store: StoreOption = Path(DEFAULT_STORE),
@@ -281,7 +284,7 @@ def bench(
     suite: Annotated[str, typer.Argument(metavar="SUITE", help="A shipped suite (leaderboards/<name>.yaml) or a suite YAML path.", show_default=False)],
     jobs: Annotated[Optional[int], typer.Option(min=1, help="Cells run at once (default: one per CPU core, each on the remaining threads).", show_default=False)] = None,
     folder: Annotated[Optional[Path], typer.Option("--out", help="Bench folder: the suite's store and cells (default runs/bench/<suite>).", show_default=False)] = None,
-    executor: Annotated[str, typer.Option(help="local (a process pool) or ray.")] = "local",
+    executor: Annotated[str, typer.Option(help=" or ".join(f"{e.name} ({e.summary})" for e in EXECUTORS.values()) + ".")] = "local",
     address: Annotated[Optional[str], typer.Option(help="With --executor ray: the cluster address (default: start a local Ray).", show_default=False)] = None,
     check: Annotated[bool, typer.Option("--check", help="Run nothing; exit 1 if the suite's tables are stale.")] = False,
     render: Annotated[bool, typer.Option("--render", help="Run nothing; rewrite the Markdown table from the suite's JSON.")] = False,
@@ -292,7 +295,6 @@ def bench(
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .bench.executors import EXECUTORS
     from .bench.leaderboard import check_tables, render_markdown, version_differences
     from .bench.runner import BenchProgress, run_suite
     from .bench.suite import load_suite
@@ -317,8 +319,7 @@ def bench(
         write_text_atomic(render_markdown(json.loads(loaded.json_path.read_text())), loaded.markdown_path)
         out.print(f"wrote {loaded.markdown_path}", highlight=False, soft_wrap=True)
         return
-    if executor not in EXECUTORS:
-        raise XferError(f"--executor {executor!r}: expected one of {', '.join(EXECUTORS)}")
+    executor_named(executor)  # an unknown name fails before anything runs
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
         job = bar.add_task(f"bench {loaded.name}", total=None)

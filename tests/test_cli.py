@@ -9,7 +9,10 @@ import sys
 import pytest
 from typer.testing import CliRunner
 
+from robomimic_xfer.bench.executors import EXECUTORS
 from robomimic_xfer.cli import app
+from robomimic_xfer.loaders import LOADERS
+from robomimic_xfer.retarget.methods import RETARGET_METHODS
 
 runner = CliRunner()
 VERBS = ("ingest", "motions")
@@ -150,3 +153,11 @@ def test_an_os_error_such_as_a_full_disk_is_one_line(monkeypatch, capsys):
     stderr = capsys.readouterr().err
     assert stopped.value.code == 1 and "error: /data/store/catalog.parquet: No space left on device" in stderr
     assert "Traceback" not in stderr
+
+
+@pytest.mark.parametrize(("verb", "names"), [
+    ("retarget", list(RETARGET_METHODS)), ("train", list(RETARGET_METHODS)), ("bench", list(EXECUTORS)), ("ingest", list(LOADERS)),
+])
+def test_option_help_lists_every_registered_name(verb, names):
+    output = runner.invoke(app, [verb, "--help"], terminal_width=400).output
+    assert all(name in output for name in names), (verb, names)

@@ -8,6 +8,7 @@ file system all of them see.
 from __future__ import annotations
 
 import multiprocessing
+from dataclasses import dataclass
 import os
 import threading
 import time
@@ -19,7 +20,6 @@ from .cell import run_cell
 
 OnResult = Callable[[dict, dict], None]
 OnError = Callable[[dict, BaseException], None]
-EXECUTORS = ("local", "ray")
 
 
 def run_local(jobs: list[dict], workers: int, on_result: OnResult, on_error: OnError) -> None:
@@ -84,3 +84,26 @@ def run_ray(jobs: list[dict], address: str | None, on_result: OnResult, on_error
     finally:
         if started:
             ray.shutdown()
+
+
+@dataclass(frozen=True)
+class Executor:
+    """A way to run cells: ``run(jobs, workers, threads_per_job, address, on_result, on_error)``."""
+
+    name: str
+    summary: str  # one line for help texts
+    run: Callable[[list[dict], int, int, "str | None", OnResult, OnError], None]
+
+
+EXECUTORS = {executor.name: executor for executor in (
+    Executor("local", "a pool of processes on this machine",
+             lambda jobs, workers, threads, address, on_result, on_error: run_local(jobs, min(workers, max(1, len(jobs))), on_result, on_error)),
+    Executor("ray", "a Ray cluster, local unless --address; pip install 'robomimic-xfer[ray]'",
+             lambda jobs, workers, threads, address, on_result, on_error: run_ray(jobs, address, on_result, on_error, local_cpus=workers * threads)),
+)}
+
+
+def executor_named(name: str) -> Executor:
+    if name not in EXECUTORS:
+        raise XferError(f"--executor {name!r}: expected one of {', '.join(EXECUTORS)}")
+    return EXECUTORS[name]

@@ -19,7 +19,7 @@ from ..retarget.pipeline import retarget_many
 from ..store import MotionStore
 from ..yaml_config import ConfigError
 from .cell import cell_job, finished_result
-from .executors import run_local, run_ray
+from .executors import executor_named
 from .leaderboard import leaderboard_document, write_tables
 from .suite import LoadedSuite, cells
 
@@ -78,10 +78,7 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
         errors.append(f"{job['key']}: {exc}")
         progress.failed(job, exc)
 
-    if executor == "ray":
-        run_ray(todo, address, finished, failed, local_cpus=workers * threads)
-    else:
-        run_local(todo, min(workers, max(1, len(todo))), finished, failed)
+    executor_named(executor).run(todo, workers, threads, address, finished, failed)
     if errors:
         raise XferError("cells failed (the others are kept; rerun to retry):\n" + "\n".join(errors))
     document = leaderboard_document(loaded, list(results.values()))

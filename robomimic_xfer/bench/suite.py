@@ -21,11 +21,20 @@ LEADERBOARDS_DIR = shipped_dir("leaderboards")
 
 class Method(StrictModel):
     name: str = Field(min_length=1)  # row label in the tables
-    retarget: Literal["mask", "ik"]  # how the Go1 reference becomes the target's
+    retarget: str  # how the Go1 reference becomes the target's: a name of RETARGET_METHODS
     policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
     pca: bool = False  # with ppo: add the PCA motion reward
     task: str | None = None  # this method's task: a shipped task's name or a YAML relative to the suite (default: the suite's)
     overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
+
+    @field_validator("retarget")
+    @classmethod
+    def _known_method(cls, value: str) -> str:
+        from ..retarget.methods import RETARGET_METHODS
+
+        if value not in RETARGET_METHODS:
+            raise ValueError(f"{value!r} is not a retargeting method; expected one of {', '.join(RETARGET_METHODS)}")
+        return value
 
 
 class Budget(StrictModel):

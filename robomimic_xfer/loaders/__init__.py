@@ -39,7 +39,7 @@ def detect_format(location: str) -> str:
         return "saytap-csv"
     if suffixes & set(deepmimic.SUFFIXES):
         return "deepmimic"
-    raise BadInputError(location, "cannot tell the format from the path; pass --format rlds, saytap-csv or deepmimic")
+    raise BadInputError(location, f"cannot tell the format from the path; pass --format {', '.join(LOADERS)}")
 
 
 def _frame_width(fmt: str, location: str) -> int | None:

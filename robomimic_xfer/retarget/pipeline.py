@@ -11,14 +11,13 @@ from ..errors import XferError
 from ..motion import Motion, derive_motion
 from ..robots import load_morphology, load_robot_spec, load_sim_model
 from ..store import MotionStore
-from .ik import ik_retarget, leg_length
+from .ik import leg_length
 from .kinematics import LegKinematics
-from .mask import mask_retarget
+from .methods import retarget_method
 from .playback import play_open_loop
 from .process import process_motion
 from .quality import flags, playback_summary, reference_summary
 
-METHODS = ("mask", "ik")
 
 
 def _children(store: MotionStore, parent_id: str, stage: str) -> pd.DataFrame:
@@ -80,14 +79,10 @@ def source_replay(store: MotionStore, motion_id: str) -> dict | None:
 
 def retarget_motion(source: Motion, robot: str, method: str, own_knees: bool = False) -> Motion:
     """``source`` (processed) retargeted to ``robot`` with its quality summary."""
-    if method not in METHODS:
-        raise XferError(f"--method {method!r}: expected one of {', '.join(METHODS)}")
+    chosen = retarget_method(method)
     source_robot, target = load_morphology(source.robot), load_morphology(robot)
-    if method == "mask":
-        data, report = mask_retarget(source, source_robot, target, own_knees)
-    else:
-        data, report = ik_retarget(source, source_robot, target)
-    params = {"method": method, "own_knees": own_knees} if method == "mask" else {"method": method}
+    data, report = chosen.run(source, source_robot, target, own_knees)
+    params = {"method": method, "own_knees": own_knees} if chosen.uses_own_knees else {"method": method}
     motion = derive_motion(
         source,
         data=data,

@@ -37,7 +37,7 @@ def test_digest_follows_the_content(tmp_path):
 
 @pytest.mark.parametrize(("changes", "message"), [
     ({"budget": {"envs": 4}}, r"tiny.yaml: budget: .*give minutes, iterations or both"),
-    ({"methods": [{"name": "a", "retarget": "warp", "policy": "ppo"}]}, r"tiny.yaml: methods.0.retarget: "),
+    ({"methods": [{"name": "a", "retarget": "warp", "policy": "ppo"}]}, r"tiny.yaml: methods.0.retarget: Value error, 'warp' is not a retargeting method; expected one of mask, ik"),
     ({"methods": [{"name": "a", "retarget": "ik", "policy": "ppo"}, {"name": "A", "retarget": "mask", "policy": "ppo"}]},
      "method names must be distinct"),
     ({"protocol": {"seed": [1]}}, r"tiny.yaml: protocol: .*seed: Extra inputs"),

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
+from robomimic_xfer.retarget.methods import RETARGET_METHODS
 from robomimic_xfer.canonical import field_columns
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.pipeline import retarget_many, retarget_motion
@@ -35,7 +36,7 @@ def test_ik_go1_to_go1_reproduces_the_joint_angles(trot):
     assert result.quality["scale"] == 1.0 and result.quality["ik_residual_max_m"] < 1e-6
 
 
-@pytest.mark.parametrize("method", ["mask", "ik"])
+@pytest.mark.parametrize("method", list(RETARGET_METHODS))
 def test_solo8_results_have_eight_joints_no_haa_and_respect_limits(trot, method):
     result = retarget_motion(trot, "solo8", method)
     assert result.robot == "solo8" and result.stage == "retargeted"
