@@ -347,12 +347,13 @@ def view(
     motion_id_or_run_dir: Annotated[str, typer.Argument(metavar="MOTION_ID_OR_RUN_DIR", help="A retargeted motion id, or a run directory of `xfer train`.", show_default=False)],
     save: Annotated[Optional[Path], typer.Option(help="Write the recording here and do not open a viewer.", show_default=False)] = None,
     serve_web: Annotated[bool, typer.Option("--serve-web", help="Serve the recording to a browser (blocks until Ctrl-C).")] = False,
+    bind: Annotated[str, typer.Option(help="With --serve-web: the address to listen on; 0.0.0.0 (or ::) serves every network interface.")] = "127.0.0.1",
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Record source, retargeted reference and simulated robot side by side (Rerun .rrd) and open the viewer when a
     display is available; otherwise print how to open the recording."""
     from .viz.recording import record_motion, record_run
-    from .viz.viewer import display_available, how_to_open, open_viewer, serve_web as serve
+    from .viz.viewer import LOCAL_ADDRESSES, display_available, how_to_open, open_viewer, serve_web as serve
 
     _check_output_file(save, "--save")
     motion_store = MotionStore.existing(store)
@@ -364,7 +365,9 @@ def view(
             path = record_motion(motion_store, target, save or Path("runs") / "view" / f"{motion_store.row(target)['motion_id']}.rrd")
     out.print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)", highlight=False, soft_wrap=True)
     if serve_web:
-        raise typer.Exit(serve(path))
+        reach = "this machine only; --bind 0.0.0.0 to serve other machines too" if bind in LOCAL_ADDRESSES else "every machine that can reach it"
+        err.print(f"serving {path} on {bind} ({reach}); the viewer prints its address", highlight=False, soft_wrap=True)
+        raise typer.Exit(serve(path, bind))
     if save is None and display_available() and open_viewer(path):
         out.print("opened the Rerun viewer", highlight=False)
         return

@@ -37,9 +37,13 @@ def open_viewer(path: Path) -> bool:
     return True
 
 
-def serve_web(path: Path) -> int:
-    """Serve ``path`` to a browser until interrupted (blocks); the viewer prints its address."""
+LOCAL_ADDRESSES = ("127.0.0.1", "localhost", "::1")
+
+
+def serve_web(path: Path, bind: str = "127.0.0.1") -> int:
+    """Serve ``path`` to a browser until interrupted (blocks), listening on ``bind`` only (the web viewer's page
+    and its data server both); the viewer prints its address."""
     try:
-        return subprocess.call([*rerun_command(), "--serve-web", str(path)])
+        return subprocess.call([*rerun_command(), "--serve-web", "--bind", bind, str(path)])
     except KeyboardInterrupt:
         return 0

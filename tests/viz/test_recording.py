@@ -104,3 +104,15 @@ def test_view_cli_saves_and_says_how_to_open(solo8_motion, tmp_path, monkeypatch
     with pytest.raises(XferError, match="is raw: `xfer view` shows retargeted motions"):
         record_motion(store, raw, tmp_path / "raw.rrd")
     assert not (tmp_path / "raw.rrd").exists()
+
+
+@pytest.mark.parametrize(("extra", "bind", "says"), [([], "127.0.0.1", "this machine only"), (["--bind", "0.0.0.0"], "0.0.0.0", "every machine")])
+def test_serve_web_listens_on_this_machine_unless_told(solo8_motion, tmp_path, monkeypatch, extra, bind, says):
+    store, motion_id = solo8_motion
+    calls = []
+    monkeypatch.setattr("robomimic_xfer.viz.viewer.subprocess.call", lambda command: calls.append(command) or 0)
+    outcome = CliRunner().invoke(app, ["view", motion_id, "--serve-web", *extra, "--save", str(tmp_path / "v.rrd"), "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output
+    (command,) = calls
+    assert command[-4:] == ["--serve-web", "--bind", bind, str(tmp_path / "v.rrd")]
+    assert f"on {bind} ({says}" in outcome.output
