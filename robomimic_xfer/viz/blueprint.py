@@ -4,18 +4,22 @@ from __future__ import annotations
 
 from ..canonical import LEGS
 
+FOLLOW = "follow"  # the entity under the robots' mean forward position whose marker the 3D view's camera tracks
+
 
 def default_blueprint(visual_roles: tuple[str, ...] = (), spacing: float = 0.75, training_only: bool = False):
     """3D view of every robot (collision geometry hidden for the ``visual_roles``, whose visual meshes are drawn),
     and tabs of time series: joint angles per leg (reference against simulated), reward terms, tracking, training
-    curves, the metrics. The camera looks at the three robots (``spacing`` metres apart along y) from the front left."""
+    curves, the metrics. The camera looks at the three robots (``spacing`` metres apart along y) from the front left
+and moves with them (it tracks ``/follow``, which the recording keeps under their mean forward position)."""
     import rerun.blueprint as rrb
 
     training = rrb.TimeSeriesView(name="training", origin="/training")
     if training_only:
         return rrb.Blueprint(rrb.Grid(training), collapse_panels=False)
     hidden = [f"- /{role}/*/collision_geometries/**" for role in visual_roles]
-    eye = rrb.EyeControls3D(position=[1.2 * spacing, -1.7 * spacing, 0.7 * spacing], look_target=[0.15 * spacing, 0.0, 0.1 * spacing])
+    eye = rrb.EyeControls3D(position=[1.2 * spacing, -1.7 * spacing, 0.7 * spacing], look_target=[0.15 * spacing, 0.0, 0.1 * spacing],
+                            tracking_entity=f"/{FOLLOW}/marker")
     scene = rrb.Spatial3DView(name="source | reference | simulated", origin="/", eye_controls=eye,
                               contents=["+ /**", *hidden, "- /curves/**", "- /training/**", "- /metrics"])
     joints = rrb.Grid(*(rrb.TimeSeriesView(name=f"{leg} joints (rad)", origin=f"/curves/joints/{leg}") for leg in LEGS), name="joints")

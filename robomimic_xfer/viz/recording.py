@@ -23,7 +23,7 @@ from ..sim.reference import Reference, reference_from_motion
 from ..sim.task import load_task
 from ..store import MotionStore
 from ..atomic import atomic_path
-from .blueprint import default_blueprint
+from .blueprint import FOLLOW, default_blueprint
 from .curves import log_joint_curves, log_metrics_document, log_series, log_training_line
 from .robot import RobotTrack, time_column
 
@@ -79,6 +79,7 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject:
         simulated.log_motion(times, rollouts.base_pos[0], rollouts.base_quat[0], rollouts.joint_pos[0])
         simulated.log_feet(times, rollouts.feet_pos[0], rollouts.contacts[0])
         _log_nonfoot_contacts(rec, robot, times, rollouts.states[0], -spacing)
+        _log_follow(rec, times, [recorded.base_pos, reference.base_pos, rollouts.base_pos[0]])
         _log_curves(rec, times, target.canonical_joints, reference, rollouts)
         log_metrics_document(rec, f"{target.robot} on {motion_id}: {what} (1 rollout, nominal gains; `xfer eval` for the protocol)", result["metrics"])
         if run_dir is not None:
@@ -96,6 +97,18 @@ def _log_reference_track(track: RobotTrack, motion: Reference, label: str) -> No
     track.log_motion(times, motion.base_pos, motion.base_quat, motion.joint_pos)
     feet = feet_in_world(motion.base_pos, motion.base_quat, LegKinematics(track.morphology).feet_trajectory(motion.joint_pos))
     track.log_feet(times, feet, motion.contacts)
+
+
+def _log_follow(rec, times: np.ndarray, base_positions: list[np.ndarray]) -> None:
+    """``/follow``, the point the 3D view's camera tracks: on the floor under the robots' mean forward position,
+    so all of them stay in view at any speed, forward or backward."""
+    import rerun as rr
+
+    frames = len(times)
+    forward = np.mean([positions[:frames, 0] for positions in base_positions], axis=0)
+    rec.send_columns(FOLLOW, indexes=[time_column(times)],
+                     columns=rr.Transform3D.columns(translation=np.stack([forward, np.zeros(frames), np.zeros(frames)], axis=1)))
+    rec.log(f"{FOLLOW}/marker", rr.Points3D([[0.0, 0.0, 0.0]], radii=0.001), static=True)
 
 
 def _log_nonfoot_contacts(rec, robot: str, times: np.ndarray, states: np.ndarray, offset: float) -> None:

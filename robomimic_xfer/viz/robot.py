@@ -17,6 +17,7 @@ TIMELINE = "time"  # seconds since the motion's first frame
 ROOT_FRAME = "tf#/"  # the implicit frame of the entity root, where the 3D view looks from
 FOOT_COLOURS = {True: (40, 200, 80), False: (150, 150, 150)}  # on the floor, in the air
 SHAPE_COLOUR = (190, 190, 200)  # collision shapes, drawn where the visual meshes cannot be
+LABEL_HEIGHT = 0.6  # a robot's label floats this many standing heights above its base
 
 
 def time_column(times: np.ndarray):
@@ -45,16 +46,14 @@ class RobotTrack:
         self.tree = rru.UrdfTree.from_file_path(urdf, entity_path_prefix=role, frame_prefix=f"{role}/",
                                                 static_transform_entity_path=f"/{role}/tf_static")
         self.joints = [self.tree.get_joint_by_name(joint.name) for joint in morphology.joints]
+        self.label = role
 
     def log_model(self, label: str) -> None:
-        """The URDF's geometry and fixed transforms (static), and a label above the robot's start."""
-        import rerun as rr
-
+        """The URDF's geometry and fixed transforms (static); ``label`` is drawn above the robot as it moves."""
         self.tree.log_urdf_to_recording(self.rec)
         if not self.draws_visuals:
             self._solid_collision_shapes()
-        height = 1.6 * self.morphology.standing_base_height
-        self.rec.log(f"{self.role}/label", rr.Points3D([[0.0, self.offset, height]], labels=[label], radii=0.004), static=True)
+        self.label = label
 
     def _solid_collision_shapes(self) -> None:
         """Draw the collision shapes filled (Rerun draws boxes and cylinders as wireframes by default)."""
@@ -72,12 +71,13 @@ class RobotTrack:
         import rerun as rr
 
         frames = len(times)
+        shifted = base_pos + np.array([0.0, self.offset, 0.0])
         root = f"{self.role}/{self.tree.root_link().name}"
         self.rec.send_columns(
             f"{self.role}/base_pose",
             indexes=[time_column(times)],
             columns=rr.Transform3D.columns(
-                translation=base_pos + np.array([0.0, self.offset, 0.0]),
+                translation=shifted,
                 quaternion=base_quat[:, [1, 2, 3, 0]],  # Rerun wants x y z w
                 parent_frame=[ROOT_FRAME] * frames,
                 child_frame=[root] * frames,
@@ -86,6 +86,9 @@ class RobotTrack:
         for index, joint in enumerate(self.joints):
             self.rec.send_columns(f"{self.role}/joints/{joint.name}", indexes=[time_column(times)],
                                   columns=joint.compute_transform_columns(joint_pos[:, index], clamp=False))
+        above = shifted + np.array([0.0, 0.0, LABEL_HEIGHT * self.morphology.standing_base_height])
+        self.rec.send_columns(f"{self.role}/label", indexes=[time_column(times)],
+                              columns=rr.Points3D.columns(positions=above, labels=[self.label] * frames, radii=np.full(frames, 0.004)))
 
     def log_feet(self, times: np.ndarray, feet_world: np.ndarray, contacts: np.ndarray) -> None:
         """Foot markers every frame: green on the floor, grey in the air (feet (frames, 4, 3), contacts (frames, 4))."""

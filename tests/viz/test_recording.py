@@ -14,6 +14,7 @@ from robomimic_xfer.errors import XferError
 from robomimic_xfer.robots import load_morphology
 from robomimic_xfer.sim.reference import reference_from_motion
 from robomimic_xfer.train.runner import TrainRequest, train
+from robomimic_xfer.viz.blueprint import FOLLOW, default_blueprint
 from robomimic_xfer.viz.recording import record_motion, record_run
 from robomimic_xfer.viz.training_log import TrainingRecording
 from tests.conftest import tiny_task
@@ -67,6 +68,15 @@ def test_motion_recording_shows_source_reference_and_open_loop_side_by_side(solo
     assert all(len(feet) == 4 for feet in data["/reference/feet"]["Points3D:positions"])
     assert {"reward", "joints", "foot_contact"} <= {p.rsplit("/", 1)[1] for p in data if p.startswith("/curves/reward/")}
     assert "contact_match" in data["/metrics"]["TextDocument:text"][0][0]
+    # the camera tracks /follow/marker, kept under the robots' mean forward position; labels ride above their robots
+    bases = [np.array(data[f"/{role}/base_pose"]["Transform3D:translation"])[:299, 0] for role in ("source", "reference", "simulated")]
+    follow = np.array(data["/follow"]["Transform3D:translation"])[:, 0]
+    assert np.allclose(follow[:, 0], np.mean([base[:, 0] for base in bases], axis=0)) and np.allclose(follow[:, 1:], 0.0)
+    eye = default_blueprint(("reference",), 0.6).root_container.contents[0].properties["EyeControls3D"]
+    assert eye.tracking_entity.as_arrow_array().to_pylist() == [f"/{FOLLOW}/marker"] and f"/{FOLLOW}/marker" in data
+    label = np.array(data["/simulated/label"]["Points3D:positions"])[:, 0]
+    assert len(label) == 299 and np.allclose(label[:, :2], bases[2][:, :2]) and (label[:, 2] > bases[2][:, 2]).all()
+    assert data["/simulated/label"]["Points3D:labels"][0][0].startswith("simulated: solo8")
 
 
 def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tiny_run, tmp_path):
