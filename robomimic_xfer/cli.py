@@ -344,22 +344,39 @@ def bench(
 
 @app.command()
 def view(
-    motion_id_or_run_dir: Annotated[str, typer.Argument(metavar="MOTION_ID_OR_RUN_DIR", help="A retargeted motion id, or a run directory of `xfer train`.", show_default=False)],
+    targets: Annotated[list[str], typer.Argument(metavar="MOTION_ID_OR_RUN_DIR...", help="A retargeted motion id, a run directory of `xfer train`, several run directories of one robot and reference (compared side by side with the open-loop playback), or a bench motion folder (cells/<robot>/<motion>: its trained cells compared).", show_default=False)],
     save: Annotated[Optional[Path], typer.Option(help="Write the recording here and do not open a viewer.", show_default=False)] = None,
     serve_web: Annotated[bool, typer.Option("--serve-web", help="Serve the recording to a browser (blocks until Ctrl-C).")] = False,
     bind: Annotated[str, typer.Option(help="With --serve-web: the address to listen on; 0.0.0.0 (or ::) serves every network interface.")] = "127.0.0.1",
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
-    """Record source, retargeted reference and simulated robot side by side (Rerun .rrd) and open the viewer when a
-    display is available; otherwise print how to open the recording."""
-    from .viz.recording import record_motion, record_run
+    """Record source, retargeted reference and simulated robot side by side (Rerun .rrd), or several methods in lanes,
+    and open the viewer when a display is available; otherwise print how to open the recording."""
+    from .bench.cell import method_of_run, motion_cells
+    from .run_dir import RunDir
+    from .viz.recording import record_comparison, record_motion, record_run
     from .viz.viewer import LOCAL_ADDRESSES, display_available, how_to_open, open_viewer, serve_web as serve
 
     _check_output_file(save, "--save")
     motion_store = MotionStore.existing(store)
-    target = motion_id_or_run_dir
-    with err.status(f"recording {target}"):
-        if Path(target).is_dir():
+    runs = None
+    if len(targets) > 1:
+        missing = [target for target in targets if not Path(target, "config.json").is_file()]
+        if missing:
+            raise XferError(f"{', '.join(missing)}: not run directories; several targets must all be runs of `xfer train`")
+        runs = [(method_of_run(Path(target)) or Path(target).name, Path(target)) for target in targets]
+    elif Path(targets[0]).is_dir() and not Path(targets[0], "config.json").is_file():
+        runs, other = motion_cells(Path(targets[0]))
+        if not runs:
+            raise XferError(f"{targets[0]}: neither a run directory nor a bench motion folder with trained cells")
+        for name in other:
+            err.print(f"left out {name}: it trained on another reference", highlight=False)
+    target = targets[0]
+    with err.status(f"recording {', '.join(targets)}"):
+        if runs is not None:
+            motion_id = RunDir(runs[0][1]).read_config()["motion_id"]
+            path = record_comparison(motion_store, runs, save or Path("runs") / "view" / f"compare-{motion_id}.rrd")
+        elif Path(target).is_dir():
             path = record_run(motion_store, Path(target), save or Path(target) / "view.rrd")
         else:
             path = record_motion(motion_store, target, save or Path("runs") / "view" / f"{motion_store.row(target)['motion_id']}.rrd")

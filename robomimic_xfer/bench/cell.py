@@ -67,3 +67,30 @@ def run_cell(job: dict) -> dict:
     result["cell"] = {key: job[key] for key in ("suite", "key", "robot", "motion", "method", "seed", "digest")}
     write_result(result, folder / RESULT_FILE)
     return result
+
+
+def method_of_run(run_dir: Path) -> str | None:
+    """The suite method a cell's run directory (``cells/<robot>/<motion>/<method>/run``) trained, from the cell's
+    result; None for a run that is not a finished bench cell."""
+    try:
+        return json.loads((run_dir.parent / RESULT_FILE).read_text())["cell"]["method"]["name"] if run_dir.name == "run" else None
+    except (FileNotFoundError, json.JSONDecodeError, KeyError, TypeError):
+        return None
+
+
+def motion_cells(folder: Path) -> tuple[list[tuple[str, Path]], list[str]]:
+    """A bench motion folder's trained cells on its most common reference, as (method, run directory), and the
+    methods left out because they trained on another reference (another retargeting)."""
+    found = []
+    for result_path in sorted(folder.glob(f"*/{RESULT_FILE}")):
+        try:
+            result = json.loads(result_path.read_text())
+        except json.JSONDecodeError:
+            continue
+        if (result_path.parent / "run").is_dir():
+            found.append((result["cell"]["method"]["name"], result_path.parent / "run", result["motion_id"]))
+    if not found:
+        return [], []
+    motion_ids = [motion_id for _, _, motion_id in found]
+    common = max(dict.fromkeys(motion_ids), key=motion_ids.count)
+    return [(name, run) for name, run, motion_id in found if motion_id == common], [name for name, _, motion_id in found if motion_id != common]

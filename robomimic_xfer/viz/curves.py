@@ -33,13 +33,16 @@ def log_training_line(rec, line: dict) -> None:
             rec.log(f"training/{key}", rr.Scalars(float(value)))
 
 
-def log_metrics_document(rec, title: str, metrics: dict) -> None:
-    """The evaluation metrics as a static Markdown table at ``/metrics``."""
+def log_metrics_document(rec, title: str, metrics_by_lane: dict[str, dict]) -> None:
+    """The evaluation metrics as a static Markdown table at ``/metrics``: a column per lane (method)."""
     import rerun as rr
 
     from ..evaluate.metrics import METRICS
     from ..evaluate.report import format_metric
 
-    rows = [f"| {metric.key} | {format_metric(metric.key, metrics.get(metric.key))} | {metric.unit} |" for metric in METRICS]
-    text = "\n".join([f"# {title}", "", "| metric | value | unit |", "|---|---|---|", *rows])
+    lanes = list(metrics_by_lane)
+    rows = [f"| {metric.key} | " + " | ".join(format_metric(metric.key, metrics_by_lane[lane].get(metric.key)) for lane in lanes)
+            + f" | {metric.unit} |" for metric in METRICS]
+    header = "| metric | " + " | ".join(lanes) + " | unit |"
+    text = "\n".join([f"# {title}", "", header, "|" + "---|" * (len(lanes) + 2), *rows])
     rec.log("metrics", rr.TextDocument(text, media_type="text/markdown"), static=True)

@@ -9,6 +9,7 @@ blueprint lays them out. Simulated frame i is the state that step i's reward com
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,12 +18,13 @@ from ..errors import XferError
 from ..evaluate.harness import RunSubject, evaluation_with_rollouts, run_subject
 from ..evaluate.protocol import load_protocol
 from ..retarget.kinematics import LegKinematics, feet_in_world
+from ..motion import slugify
 from ..robots import load_morphology, load_sim_model
 from ..run_dir import RunDir
 from ..sim.reference import Reference, reference_from_motion
 from ..sim.task import load_task
-from ..store import MotionStore
 from ..atomic import atomic_path
+from ..store import MotionStore
 from .blueprint import FOLLOW, default_blueprint
 from .curves import log_joint_curves, log_metrics_document, log_series, log_training_line
 from .robot import RobotTrack, time_column
@@ -32,25 +34,48 @@ NONFOOT_COLOUR = (230, 30, 30)
 SPACING = 2.5  # robots stand this many standing heights apart
 
 
+@dataclass(frozen=True)
+class Lane:
+    """One simulated robot of a recording: its name (as in the leaderboards) and the run it plays (None: open loop)."""
+
+    name: str
+    subject: RunSubject | None = None
+
+
 def record_motion(store: MotionStore, motion_id: str, path: Path) -> Path:
     """A retargeted motion: source, reference, and the reference played open loop on the target."""
     row = store.row(motion_id)
     if row["stage"] != "retargeted":
         raise XferError(f"motion {row['motion_id']} is {row['stage']}: `xfer view` shows retargeted motions "
                         f"(`xfer retarget --robot ROBOT --motion {row['motion_id']}` makes one) or run directories")
-    return _record(path, store, row["motion_id"], row["robot"], None, "open loop")
+    return _record(path, store, row["motion_id"], row["robot"], [Lane("open loop")])
 
 
 def record_run(store: MotionStore, run_dir: Path, path: Path) -> Path:
     """A trained run: source, reference, the policy on the target, and the run's training curves."""
     subject = run_subject(run_dir)
-    return _record(path, store, subject.motion_id, subject.robot, subject, f"policy of {run_dir}")
+    return _record(path, store, subject.motion_id, subject.robot, [Lane(f"policy of {run_dir}", subject)])
 
 
-def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject: RunSubject | None, what: str) -> Path:
+def record_comparison(store: MotionStore, runs: list[tuple[str, Path]], path: Path) -> Path:
+    """Several runs (name, run directory) of one robot and reference side by side, each in its own lane after the
+    open-loop playback."""
+    subjects = [run_subject(run_dir) for _, run_dir in runs]
+    first = subjects[0]
+    for subject in subjects[1:]:
+        if (subject.config["robot"], subject.motion_id) != (first.config["robot"], first.motion_id):
+            raise XferError(f"{subject.run_dir} trains {subject.config['robot']} on {subject.motion_id}, {first.run_dir} "
+                            f"{first.config['robot']} on {first.motion_id}: a comparison needs one robot and one reference")
+    lanes = [Lane("open loop")] + [Lane(name, subject) for (name, _), subject in zip(runs, subjects)]
+    names = [lane.name for lane in lanes]
+    if len(set(names)) < len(names):
+        raise XferError(f"two lanes would have the same name ({', '.join(names)}): compare runs of different methods")
+    return _record(path, store, first.motion_id, first.robot, lanes)
+
+
+def _record(path: Path, store: MotionStore, motion_id: str, robot: str, lanes: list[Lane]) -> Path:
     import rerun as rr
 
-    run_dir = None if subject is None else subject.run_dir
     target_motion = store.load(motion_id)
     source_motion = store.load(target_motion.provenance.parent_id)
     target = load_morphology(robot)
@@ -58,32 +83,36 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, subject:
     reference = reference_from_motion(target_motion, target.canonical_joints)
     recorded = reference_from_motion(source_motion, source.canonical_joints)
     protocol = load_protocol(seeds=[0], gain_scales=[1.0], joint_noise_rad=0.0)
-    task = subject.task if subject else load_task()
-    policy = subject.policy if subject else None
-    result, rollouts = evaluation_with_rollouts(store, robot, motion_id, protocol, task, policy, run_dir)
+    default_task = next((lane.subject.task for lane in lanes if lane.subject), None) or load_task()
+    played = [evaluation_with_rollouts(store, robot, motion_id, protocol, lane.subject.task if lane.subject else default_task,
+                                       lane.subject.policy if lane.subject else None, lane.subject.run_dir if lane.subject else None)
+              for lane in lanes]
     spacing = SPACING * max(source.standing_base_height, target.standing_base_height)
+    single = len(lanes) == 1
+    roles = ["simulated"] if single else [f"simulated/{slugify(lane.name)}" for lane in lanes]
     with atomic_path(path) as temporary:
         rec = rr.RecordingStream(APPLICATION)
-        tracks = {
-            "source": RobotTrack(rec, source, "source", spacing),
-            "reference": RobotTrack(rec, target, "reference", 0.0),
-            "simulated": RobotTrack(rec, target, "simulated", -spacing),
-        }
+        tracks = {"source": RobotTrack(rec, source, "source", spacing), "reference": RobotTrack(rec, target, "reference", 0.0)}
+        tracks |= {role: RobotTrack(rec, target, role, -spacing * (index + 1)) for index, role in enumerate(roles)}
         visual_roles = tuple(role for role, track in tracks.items() if track.draws_visuals)
-        rec.save(temporary, default_blueprint=default_blueprint(visual_roles, spacing))
+        rec.save(temporary, default_blueprint=default_blueprint(visual_roles, spacing, lanes=len(lanes)))
         _log_reference_track(tracks["source"], recorded, f"source: {source.robot} (recorded, replayed)")
         _log_reference_track(tracks["reference"], reference, f"reference: {target.robot} ({target_motion.provenance.params.get('method', 'retargeted')})")
-        times = np.arange(rollouts.frames) / reference.fps
-        simulated = tracks["simulated"]
-        simulated.log_model(f"simulated: {target.robot}, {what}")
-        simulated.log_motion(times, rollouts.base_pos[0], rollouts.base_quat[0], rollouts.joint_pos[0])
-        simulated.log_feet(times, rollouts.feet_pos[0], rollouts.contacts[0])
-        _log_nonfoot_contacts(rec, robot, times, rollouts.states[0], -spacing)
-        _log_follow(rec, times, [recorded.base_pos, reference.base_pos, rollouts.base_pos[0]])
-        _log_curves(rec, times, target.canonical_joints, reference, rollouts)
-        log_metrics_document(rec, f"{target.robot} on {motion_id}: {what} (1 rollout, nominal gains; `xfer eval` for the protocol)", result["metrics"])
-        if run_dir is not None:
-            for line in RunDir(run_dir).metrics():
+        times = np.arange(min(rollouts.frames for _, rollouts in played)) / reference.fps
+        frames = len(times)
+        for index, (lane, role, (_, rollouts)) in enumerate(zip(lanes, roles, played)):
+            track = tracks[role]
+            track.log_model(f"simulated: {target.robot}, {lane.name}")
+            track.log_motion(times, rollouts.base_pos[0, :frames], rollouts.base_quat[0, :frames], rollouts.joint_pos[0, :frames])
+            track.log_feet(times, rollouts.feet_pos[0, :frames], rollouts.contacts[0, :frames])
+            _log_nonfoot_contacts(rec, robot, role, times, rollouts.states[0, :frames], -spacing * (index + 1))
+            _log_curves(rec, times, target.canonical_joints, reference, rollouts, None if single else slugify(lane.name), index == 0)
+        _log_follow(rec, times, [recorded.base_pos, reference.base_pos, *(rollouts.base_pos[0] for _, rollouts in played)],
+                    -spacing * (len(lanes) - 1) / 2)
+        title = f"{target.robot} on {motion_id} (1 rollout each, nominal gains; `xfer eval` for the protocol)"
+        log_metrics_document(rec, title, {lane.name: result["metrics"] for lane, (result, _) in zip(lanes, played)})
+        if single and lanes[0].subject is not None:
+            for line in RunDir(lanes[0].subject.run_dir).metrics():
                 log_training_line(rec, line)
         rec.flush()
         rec.disconnect()
@@ -99,19 +128,19 @@ def _log_reference_track(track: RobotTrack, motion: Reference, label: str) -> No
     track.log_feet(times, feet, motion.contacts)
 
 
-def _log_follow(rec, times: np.ndarray, base_positions: list[np.ndarray]) -> None:
-    """``/follow``, the point the 3D view's camera tracks: on the floor under the robots' mean forward position,
-    so all of them stay in view at any speed, forward or backward."""
+def _log_follow(rec, times: np.ndarray, base_positions: list[np.ndarray], sideways: float = 0.0) -> None:
+    """``/follow``, the point the 3D view's camera tracks: on the floor under the robots' mean forward position and
+    midway across their lanes (``sideways``), so all of them stay in view at any speed, forward or backward."""
     import rerun as rr
 
     frames = len(times)
     forward = np.mean([positions[:frames, 0] for positions in base_positions], axis=0)
     rec.send_columns(FOLLOW, indexes=[time_column(times)],
-                     columns=rr.Transform3D.columns(translation=np.stack([forward, np.zeros(frames), np.zeros(frames)], axis=1)))
+                     columns=rr.Transform3D.columns(translation=np.stack([forward, np.full(frames, sideways), np.zeros(frames)], axis=1)))
     rec.log(f"{FOLLOW}/marker", rr.Points3D([[0.0, 0.0, 0.0]], radii=0.001), static=True)
 
 
-def _log_nonfoot_contacts(rec, robot: str, times: np.ndarray, states: np.ndarray, offset: float) -> None:
+def _log_nonfoot_contacts(rec, robot: str, lane_role: str, times: np.ndarray, states: np.ndarray, offset: float) -> None:
     """Red markers where a non-foot part touches the floor, every frame (none on most frames of a good gait)."""
     import mujoco
     import rerun as rr
@@ -126,27 +155,33 @@ def _log_nonfoot_contacts(rec, robot: str, times: np.ndarray, states: np.ndarray
         points.append(where[role < 0] + np.array([0.0, offset, 0.0]))
     flat = np.concatenate(points) if points else np.empty((0, 3))
     rec.send_columns(
-        "simulated/nonfoot_contacts", indexes=[time_column(times)],
+        f"{lane_role}/nonfoot_contacts", indexes=[time_column(times)],
         columns=rr.Points3D.columns(positions=flat, colors=np.tile(np.array(NONFOOT_COLOUR, dtype=np.uint8), (len(flat), 1)),
                                     radii=np.full(len(flat), 0.025)).partition([len(p) for p in points]),
     )
 
 
-def _log_curves(rec, times: np.ndarray, joints: list[str], reference: Reference, rollouts) -> None:
-    frames = len(times)
-    log_joint_curves(rec, times, joints, {"reference": reference.joint_pos[:frames], "simulated": rollouts.joint_pos[0]})
+def _log_curves(rec, times: np.ndarray, joints: list[str], reference: Reference, rollouts, lane: str | None = None,
+                with_reference: bool = True) -> None:
+    """Joint angles, reward terms and tracking per frame (and the reference's, ``with_reference``). One lane
+    (``None``): its series are ``simulated``; in a comparison each lane's carry its name, so the methods overlay."""
+    frames, who = len(times), lane or "simulated"
+    series = {who: rollouts.joint_pos[0, :frames]} | ({"reference": reference.joint_pos[:frames]} if with_reference else {})
+    log_joint_curves(rec, times, joints, series)
     for name, values in rollouts.rewards.items():
-        log_series(rec, f"curves/reward/{name}", times, values[0])
-    tracking = {
-        "joint_error_rad": np.sqrt(np.mean(np.square(rollouts.joint_pos[0] - reference.joint_pos[:frames]), axis=1)),
-        "contact_match": np.all(rollouts.contacts[0] == reference.contacts[:frames], axis=1),
-        "nonfoot_contact": rollouts.nonfoot[0],
-        "forward_velocity/reference": reference.base_lin_vel[:frames, 0],
-        "forward_velocity/simulated": rollouts.base_vel[0, :, 0],
-        "base_height/reference": reference.base_pos[:frames, 2],
-        "base_height/simulated": rollouts.base_pos[0, :, 2],
+        log_series(rec, f"curves/reward/{name}" + (f"/{lane}" if lane else ""), times, values[0, :frames])
+    per_lane = {
+        "joint_error_rad": np.sqrt(np.mean(np.square(rollouts.joint_pos[0, :frames] - reference.joint_pos[:frames]), axis=1)),
+        "contact_match": np.all(rollouts.contacts[0, :frames] == reference.contacts[:frames], axis=1),
+        "nonfoot_contact": rollouts.nonfoot[0, :frames],
+        f"forward_velocity/{who}": rollouts.base_vel[0, :frames, 0],
+        f"base_height/{who}": rollouts.base_pos[0, :frames, 2],
     }
-    for name, values in tracking.items():
-        log_series(rec, f"curves/tracking/{name}", times, values.astype(np.float64))
+    for name, values in per_lane.items():
+        path = f"curves/tracking/{name}" + (f"/{lane}" if lane and "/" not in name else "")
+        log_series(rec, path, times, values.astype(np.float64))
+    if with_reference:
+        log_series(rec, "curves/tracking/forward_velocity/reference", times, reference.base_lin_vel[:frames, 0])
+        log_series(rec, "curves/tracking/base_height/reference", times, reference.base_pos[:frames, 2])
 
 

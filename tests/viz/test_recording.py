@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import sys
 from collections import defaultdict
 
@@ -9,13 +10,16 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from robomimic_xfer.bench.cell import RESULT_FILE
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
+from robomimic_xfer.motion import slugify
+from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.robots import load_morphology
 from robomimic_xfer.sim.reference import reference_from_motion
 from robomimic_xfer.train.runner import TrainRequest, train
 from robomimic_xfer.viz.blueprint import FOLLOW, default_blueprint
-from robomimic_xfer.viz.recording import record_motion, record_run
+from robomimic_xfer.viz.recording import record_comparison, record_motion, record_run
 from robomimic_xfer.viz.training_log import TrainingRecording
 from tests.conftest import tiny_task
 
@@ -126,3 +130,37 @@ def test_serve_web_listens_on_this_machine_unless_told(solo8_motion, tmp_path, m
     (command,) = calls
     assert command[-4:] == ["--serve-web", "--bind", bind, str(tmp_path / "v.rrd")]
     assert f"on {bind} ({says}" in outcome.output
+
+
+def test_a_comparison_puts_each_method_in_its_lane_beside_open_loop(solo8_motion, tiny_run, tmp_path):
+    store, motion_id = solo8_motion
+    other = tmp_path / "other"
+    train(TrainRequest("solo8", motion_id, tiny_task(), other, seed=1, record=False), store)
+    # a bench motion folder: the cells' results name the methods
+    cells = tmp_path / "cells" / "solo8" / "trot"
+    for method, run in (("PPO (mask)", tiny_run), ("PPO + PCA (mask)", other)):
+        cell = cells / slugify(method)
+        cell.mkdir(parents=True)
+        run.rename(cell / "run")
+        (cell / RESULT_FILE).write_text(json.dumps({"motion_id": motion_id, "cell": {"method": {"name": method}}}))
+    outcome = CliRunner().invoke(app, ["view", str(cells), "--save", str(tmp_path / "compare.rrd"), "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output
+    data = read_recording(tmp_path / "compare.rrd")
+    lanes = ("open-loop", "ppo-mask", "ppo-pca-mask")
+    assert all(f"/simulated/{lane}/base_pose" in data for lane in lanes)
+    offsets = [np.array(data[f"/simulated/{lane}/base_pose"]["Transform3D:translation"])[:, 0, 1].mean() for lane in lanes]
+    assert offsets[0] > offsets[1] > offsets[2]  # one lane after the other
+    assert all(f"/curves/tracking/joint_error_rad/{lane}" in data and f"/curves/joints/FL/FL_KFE/{lane}" in data for lane in lanes)
+    assert "/curves/joints/FL/FL_KFE/reference" in data
+    header = data["/metrics"]["TextDocument:text"][0][0].splitlines()[2]
+    assert header == "| metric | open loop | PPO (mask) | PPO + PCA (mask) | unit |"
+    labels = [data[f"/simulated/{lane}/label"]["Points3D:labels"][0][0] for lane in lanes]
+    assert labels == ["simulated: solo8, open loop", "simulated: solo8, PPO (mask)", "simulated: solo8, PPO + PCA (mask)"]
+    # runs of another reference are refused
+    (ik_motion,) = retarget_many(store, "solo8", "ik", [store.row(motion_id)["parent_id"]])
+    ik_run = tmp_path / "ik"
+    train(TrainRequest("solo8", ik_motion.motion_id, tiny_task(), ik_run, record=False), store)
+    with pytest.raises(XferError, match="a comparison needs one robot and one reference"):
+        record_comparison(store, [("a", cells / "ppo-mask" / "run"), ("b", ik_run)], tmp_path / "mixed.rrd")
+    named = CliRunner().invoke(app, ["view", str(ik_run), motion_id, "--store", str(store.root)])
+    assert named.exit_code == 1 and f"{motion_id}: not run directories" in str(named.exception)
