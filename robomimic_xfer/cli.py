@@ -344,7 +344,7 @@ def bench(
 
 @app.command()
 def view(
-    targets: Annotated[list[str], typer.Argument(metavar="MOTION_ID_OR_RUN_DIR...", help="A retargeted motion id, a run directory of `xfer train`, several run directories of one robot and reference (compared side by side with the open-loop playback), or a bench motion folder (cells/<robot>/<motion>: its trained cells compared).", show_default=False)],
+    motion_id_or_run_dir: Annotated[list[str], typer.Argument(metavar="MOTION_ID_OR_RUN_DIR...", help="A retargeted motion id, a run directory of `xfer train`, several run directories of one robot and reference (compared side by side with the open-loop playback), or a bench motion folder (cells/<robot>/<motion>: its trained cells compared).", show_default=False)],
     save: Annotated[Optional[Path], typer.Option(help="Write the recording here and do not open a viewer.", show_default=False)] = None,
     serve_web: Annotated[bool, typer.Option("--serve-web", help="Serve the recording to a browser (blocks until Ctrl-C).")] = False,
     bind: Annotated[str, typer.Option(help="With --serve-web: the address to listen on; 0.0.0.0 (or ::) serves every network interface.")] = "127.0.0.1",
@@ -359,6 +359,7 @@ def view(
 
     _check_output_file(save, "--save")
     motion_store = MotionStore.existing(store)
+    targets = motion_id_or_run_dir
     runs = None
     if len(targets) > 1:
         missing = [target for target in targets if not Path(target, "config.json").is_file()]
