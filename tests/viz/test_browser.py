@@ -32,12 +32,13 @@ def free_port() -> int:
 
 
 def shows_the_3d_view(png: bytes) -> bool:
-    """The viewer has drawn: the upper half (the 3D view) holds many colours and no single colour covers it."""
+    """The viewer has drawn the robots: in the 3D view (the upper half, below the top bar) at least 0.5 % of the
+    pixels are the robots' mid greys, which neither the loading page, the empty view nor its grid have."""
     from PIL import Image
 
-    top = np.asarray(Image.open(BytesIO(png)).convert("RGB"))[: 400]
-    colours, counts = np.unique(top.reshape(-1, 3), axis=0, return_counts=True)
-    return len(colours) > 500 and counts.max() / counts.sum() < 0.9
+    view = np.asarray(Image.open(BytesIO(png)).convert("RGB")).astype(int)[60:480]
+    grey = (view.min(axis=-1) > 60) & (view.max(axis=-1) < 200) & (np.ptp(view, axis=-1) < 25)
+    return grey.mean() > 0.005
 
 
 async def screenshot_when_drawn(devtools_port: int) -> bytes:
