@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -11,7 +10,7 @@ import numpy as np
 from ..dataset_card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance
-from .files import input_files, label_from_filename, read_text
+from .files import input_files, label_from_filename
 from .frames import motion_from_frames
 
 FORMAT = "saytap-csv"
@@ -22,22 +21,43 @@ def count_episodes(location: str) -> int:
     return len(input_files(location, SUFFIXES))
 
 
+BLOCK_ROWS = 65_536  # rows parsed into one numpy block at a time
+MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz: a longer episode is refused, which bounds the memory one file takes
+
+
 def read_matrix(path: Path, width: int) -> np.ndarray:
-    """The CSV as a (rows, width) float array; errors name the file, the row and the column count."""
-    rows = []
-    for number, line in enumerate(io.StringIO(read_text(path)), start=1):
-        if not line.strip():
-            continue
-        cells = line.split(",")
-        if len(cells) != width:
-            raise BadInputError(str(path), f"row {number} has {len(cells)} columns, expected {width}")
-        try:
-            rows.append([float(cell) for cell in cells])
-        except ValueError as exc:
-            raise BadInputError(str(path), f"row {number}: {exc}, expected numbers") from exc
-    if not rows:
+    """The CSV as a (rows, width) float array, read line by line into blocks (never the whole text at once);
+    errors name the file, the row and the column count."""
+    blocks, block = [], []
+    try:
+        with path.open(encoding="utf-8") as handle:
+            for number, line in enumerate(handle, start=1):
+                if not line.strip():
+                    continue
+                cells = line.split(",")
+                if len(cells) != width:
+                    raise BadInputError(str(path), f"row {number} has {len(cells)} columns, expected {width}")
+                try:
+                    block.append([float(cell) for cell in cells])
+                except ValueError as exc:
+                    raise BadInputError(str(path), f"row {number}: {exc}, expected numbers") from exc
+                if len(block) == BLOCK_ROWS:
+                    blocks.append(np.array(block, dtype=np.float64))
+                    block = []
+                    if len(blocks) * BLOCK_ROWS > MAX_FRAMES:
+                        raise BadInputError(str(path), f"more than {MAX_FRAMES:,} rows, expected an episode of at most that many steps")
+    except UnicodeDecodeError as exc:
+        raise BadInputError(str(path), f"not a text file ({exc.reason})") from exc
+    except OSError as exc:
+        raise BadInputError(str(path), f"cannot be read ({exc.strerror or exc})") from exc
+    if block:
+        blocks.append(np.array(block, dtype=np.float64))
+    rows = sum(len(b) for b in blocks)
+    if rows == 0:
         raise BadInputError(str(path), "empty episode: no rows, expected at least 1")
-    return np.array(rows, dtype=np.float64)
+    if rows > MAX_FRAMES:
+        raise BadInputError(str(path), f"more than {MAX_FRAMES:,} rows, expected an episode of at most that many steps")
+    return np.concatenate(blocks)
 
 
 def iter_episodes(location: str, card: DatasetCard) -> Iterator[Motion | BadInputError]:

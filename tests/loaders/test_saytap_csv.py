@@ -117,3 +117,11 @@ def test_an_input_without_motions_is_an_error_even_with_skip_bad(tmp_path, store
     with pytest.raises(XferError, match="all-bad: no motion episodes in it"):
         ingest(str(folder), store)
     assert store.catalog().empty
+
+
+def test_an_episode_past_the_frame_limit_is_refused(tmp_path, excerpts_dir, store, monkeypatch):
+    monkeypatch.setattr("robomimic_xfer.loaders.saytap_csv.MAX_FRAMES", 10)
+    monkeypatch.setattr("robomimic_xfer.loaders.saytap_csv.BLOCK_ROWS", 4)  # read in blocks, refused as it goes
+    with pytest.raises(IngestError, match="edited.csv: more than 10 rows, expected an episode of at most that many steps"):
+        ingest(str(_write(tmp_path, excerpts_dir, lambda lines: lines)), store)  # 20 rows
+    assert store.catalog().empty
