@@ -28,6 +28,8 @@ def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
         clip = json.loads(read_text(path))
     except json.JSONDecodeError as exc:
         raise BadInputError(str(path), f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from exc
+    except RecursionError as exc:
+        raise BadInputError(str(path), "JSON nested too deeply, expected a clip object with a list of frames") from exc
     if not isinstance(clip, dict):
         raise BadInputError(str(path), "expected a JSON object with FrameDuration and Frames")
     for key in ("FrameDuration", "Frames"):

@@ -94,3 +94,10 @@ def test_picking_a_card_reports_what_is_wrong_with_the_clip(tmp_path, store):
     path.write_text(json.dumps({"FrameDuration": 0, "Frames": [[0.0] * 19]}))
     with pytest.raises(BadInputError, match="zero.txt: FrameDuration is 0, expected a positive number of seconds"):
         ingest(str(path), store)  # not "no single dataset card fits deepmimic frames of None values"
+
+
+def test_a_nesting_bomb_is_refused(tmp_path, store):
+    path = tmp_path / "deep.txt"
+    path.write_text("[" * 200_000 + "]" * 200_000)
+    with pytest.raises(BadInputError, match="deep.txt: JSON nested too deeply"):
+        ingest(str(path), store)
