@@ -22,8 +22,13 @@ def count_episodes(location: str) -> int:
     return len(input_files(location, SUFFIXES))
 
 
+MAX_CLIP_BYTES = 100_000_000  # clips are kilobytes to a few megabytes; a larger file is refused, bounding memory
+
+
 def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
     """A clip's (frames, values) matrix, its frame rate, and its other top-level keys."""
+    if path.is_file() and path.stat().st_size > MAX_CLIP_BYTES:
+        raise BadInputError(str(path), f"{path.stat().st_size:,} bytes, expected a JSON clip of at most {MAX_CLIP_BYTES:,}")
     try:
         clip = json.loads(read_text(path))
     except json.JSONDecodeError as exc:

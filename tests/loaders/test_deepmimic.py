@@ -101,3 +101,11 @@ def test_a_nesting_bomb_is_refused(tmp_path, store):
     path.write_text("[" * 200_000 + "]" * 200_000)
     with pytest.raises(BadInputError, match="deep.txt: JSON nested too deeply"):
         ingest(str(path), store)
+
+
+def test_an_oversized_clip_is_refused_before_it_is_read(tmp_path, store, monkeypatch):
+    monkeypatch.setattr("robomimic_xfer.loaders.deepmimic.MAX_CLIP_BYTES", 100)
+    path = tmp_path / "big.txt"
+    path.write_text(json.dumps({"FrameDuration": 0.02, "Frames": [[0.0] * 19] * 10}))
+    with pytest.raises(BadInputError, match=r"big.txt: [\d,]+ bytes, expected a JSON clip of at most 100"):
+        ingest(str(path), store)

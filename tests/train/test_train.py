@@ -210,3 +210,12 @@ def test_non_finite_losses_stop_training(solo8_motion, tmp_path, monkeypatch):
     with pytest.raises(XferError, match="iteration 0: PPO losses are not finite .*surrogate nan"):
         train(TrainRequest("solo8", motion_id, TINY, tmp_path / "nan"), store)
     assert RunDir(tmp_path / "nan").metrics() == []
+
+
+def test_a_pca_window_longer_than_every_motion_fails_before_the_run_folder(solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    task = with_overrides(TINY, {"pca.enabled": True, "pca.window": 100000})
+    with pytest.raises(XferError, match=r"pca.window 100000: no reference motion is 100000 frames long: cannot fit the PCA "
+                                        r"\(the longest retargeted motion of solo8 has \d+ frames\)"):
+        train(TrainRequest("solo8", motion_id, task, tmp_path / "pca"), store)
+    assert not (tmp_path / "pca").exists()
