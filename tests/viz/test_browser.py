@@ -6,8 +6,10 @@ from __future__ import annotations
 import asyncio
 import base64
 import json
+import os
 import re
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -66,8 +68,10 @@ def test_the_web_viewer_draws_the_recording_in_a_real_browser(solo8_motion, tmp_
     store, motion_id = solo8_motion
     recording = record_motion(store, motion_id, tmp_path / "view.rrd")
     web, grpc = free_port(), free_port()
+    # own process groups: `python -m rerun` runs the viewer binary as a child, Chromium runs helpers; both must go
     server = subprocess.Popen([sys.executable, "-m", "rerun", "--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(web),
-                               "--port", str(grpc), str(recording)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                               "--port", str(grpc), str(recording)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
     browser = None
     try:
         for _ in range(100):
@@ -79,7 +83,7 @@ def test_the_web_viewer_draws_the_recording_in_a_real_browser(solo8_motion, tmp_
         url = f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy"
         browser = subprocess.Popen([BROWSER, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
                                     "--window-size=1600,1000", "--remote-debugging-port=0", f"--user-data-dir={tmp_path / 'profile'}", url],
-                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
         port = next(int(match.group(1)) for line in browser.stderr if (match := re.search(r"DevTools listening on ws://127\.0\.0\.1:(\d+)/", line)))
         png = asyncio.run(screenshot_when_drawn(port))
         (tmp_path / "web-viewer.png").write_bytes(png)
@@ -87,5 +91,5 @@ def test_the_web_viewer_draws_the_recording_in_a_real_browser(solo8_motion, tmp_
     finally:
         for process in (browser, server):
             if process is not None:
-                process.kill()
+                os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
