@@ -362,11 +362,11 @@ def view(
     targets = motion_id_or_run_dir
     runs = None
     if len(targets) > 1:
-        missing = [target for target in targets if not Path(target, "config.json").is_file()]
+        missing = [target for target in targets if not RunDir(Path(target)).is_run()]
         if missing:
             raise XferError(f"{', '.join(missing)}: not run directories; several targets must all be runs of `xfer train`")
         runs = [(method_of_run(Path(target)) or Path(target).name, Path(target)) for target in targets]
-    elif Path(targets[0]).is_dir() and not Path(targets[0], "config.json").is_file():
+    elif Path(targets[0]).is_dir() and not RunDir(Path(targets[0])).is_run():
         runs, other = motion_cells(Path(targets[0]))
         if not runs:
             raise XferError(f"{targets[0]}: neither a run directory nor a bench motion folder with trained cells")

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .errors import XferError
 from .atomic import atomic_open, atomic_path, write_text_atomic
+from .errors import XferError
 
 CONFIG = "config.json"
 METRICS = "metrics.jsonl"
@@ -148,14 +148,13 @@ def prepare_new_run(path: Path, force: bool = False) -> Path | None:
     if not path.exists() or not any(path.iterdir()):
         path.mkdir(parents=True, exist_ok=True)
         return None
-    what = "is a run already" if RunDir(path).is_run() else "is not empty and not a run"
     if not force:
-        hint = f"`--resume {path}` continues it, " if RunDir(path).is_run() else ""
-        raise XferError(f"--run-dir {path} {what}: {hint}pick another folder, or --force to move its content aside")
-    aside = path.with_name(f"{path.name}.old-{time.strftime('%Y%m%d-%H%M%S')}")
-    suffix = 1
+        what = f"is a run already: `--resume {path}` continues it," if RunDir(path).is_run() else "is not empty and not a run:"
+        raise XferError(f"--run-dir {path} {what} pick another folder, or --force to move its content aside")
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    aside, suffix = path.with_name(f"{path.name}.old-{stamp}"), 1
     while aside.exists():
-        aside, suffix = aside.with_name(f"{path.name}.old-{time.strftime('%Y%m%d-%H%M%S')}-{suffix}"), suffix + 1
+        aside, suffix = path.with_name(f"{path.name}.old-{stamp}-{suffix}"), suffix + 1
     path.rename(aside)
     path.mkdir()
     return aside

@@ -30,14 +30,18 @@ def cell_job(loaded: LoadedSuite, cell: Cell, motion_id: str, store: Path, out: 
     return spec | {"digest": digest, "store": str(store), "folder": str(out / "cells" / cell.key), "threads": threads}
 
 
-def finished_result(job: dict) -> dict | None:
-    """The stored result of ``job`` when it ran to the end with this same specification, else None."""
-    path = Path(job["folder"]) / RESULT_FILE
+def stored_result(folder: Path) -> dict | None:
+    """The ``result.json`` of a cell folder, or None when there is none or it is torn."""
     try:
-        result = json.loads(path.read_text())
+        return json.loads((folder / RESULT_FILE).read_text())
     except (FileNotFoundError, json.JSONDecodeError):
         return None
-    return result if result.get("cell", {}).get("digest") == job["digest"] else None
+
+
+def finished_result(job: dict) -> dict | None:
+    """The stored result of ``job`` when it ran to the end with this same specification, else None."""
+    result = stored_result(Path(job["folder"]))
+    return result if result is not None and result.get("cell", {}).get("digest") == job["digest"] else None
 
 
 def run_cell(job: dict) -> dict:
@@ -72,9 +76,10 @@ def run_cell(job: dict) -> dict:
 def method_of_run(run_dir: Path) -> str | None:
     """The suite method a cell's run directory (``cells/<robot>/<motion>/<method>/run``) trained, from the cell's
     result; None for a run that is not a finished bench cell."""
+    result = stored_result(run_dir.parent) if run_dir.name == "run" else None
     try:
-        return json.loads((run_dir.parent / RESULT_FILE).read_text())["cell"]["method"]["name"] if run_dir.name == "run" else None
-    except (FileNotFoundError, json.JSONDecodeError, KeyError, TypeError):
+        return None if result is None else result["cell"]["method"]["name"]
+    except (KeyError, TypeError):
         return None
 
 
@@ -82,13 +87,10 @@ def motion_cells(folder: Path) -> tuple[list[tuple[str, Path]], list[str]]:
     """A bench motion folder's trained cells on its most common reference, as (method, run directory), and the
     methods left out because they trained on another reference (another retargeting)."""
     found = []
-    for result_path in sorted(folder.glob(f"*/{RESULT_FILE}")):
-        try:
-            result = json.loads(result_path.read_text())
-        except json.JSONDecodeError:
-            continue
-        if (result_path.parent / "run").is_dir():
-            found.append((result["cell"]["method"]["name"], result_path.parent / "run", result["motion_id"]))
+    for cell in sorted(path.parent for path in folder.glob(f"*/{RESULT_FILE}")):
+        result = stored_result(cell)
+        if result is not None and (cell / "run").is_dir():
+            found.append((result["cell"]["method"]["name"], cell / "run", result["motion_id"]))
     if not found:
         return [], []
     motion_ids = [motion_id for _, _, motion_id in found]

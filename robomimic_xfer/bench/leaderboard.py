@@ -153,17 +153,17 @@ def _table(entries: list[dict], scaled_speed: float | None = None) -> list[str]:
                 cells_text[method][column] = f"**{cells_text[method][column]}**"
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     flagged = {method: _worse_motions([entry for entry in entries if entry["method"] == method]) for method in methods}
+    off_speed = {method: _off_speed(rows[method]["forward_mps"], scaled_speed) for method in methods}
     for method in methods:
         training = rows[method]["_training"]
         extra = ["-", "-"] if training is None else [f"{training[0] / 60:.1f}", f"{training[1]:,.0f}"]
-        off_speed = _off_speed(rows[method]["forward_mps"], scaled_speed)
-        label = " ".join([method] + [WORSE_MARK] * bool(flagged[method]) + [SPEED_MARK] * off_speed)
+        label = " ".join([method] + [WORSE_MARK] * bool(flagged[method]) + [SPEED_MARK] * off_speed[method])
         lines.append("| " + " | ".join([label, *cells_text[method], *extra]) + " |")
     notes = [f"{WORSE_MARK} {method} tracks worse than open loop on the same reference: {'; '.join(flagged[method])}."
              for method in methods if flagged[method]]
     notes += [f"{SPEED_MARK} {method} moves at {rows[method]['forward_mps']:+.3f} m/s, more than {SPEED_TOLERANCE:.0%} off the "
               f"leg-length-scaled recorded speed ({scaled_speed:+.3f} m/s)."
-              for method in methods if _off_speed(rows[method]["forward_mps"], scaled_speed)]
+              for method in methods if off_speed[method]]
     return lines + (["", *notes] if notes else [])
 
 

@@ -28,7 +28,7 @@ MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz: a longer episode is refused, which
 def read_matrix(path: Path, width: int) -> np.ndarray:
     """The CSV as a (rows, width) float array, read line by line into blocks (never the whole text at once);
     errors name the file, the row and the column count."""
-    blocks, block = [], []
+    blocks, block, rows = [], [], 0
     try:
         with path.open(encoding="utf-8") as handle:
             for number, line in enumerate(handle, start=1):
@@ -37,6 +37,9 @@ def read_matrix(path: Path, width: int) -> np.ndarray:
                 cells = line.split(",")
                 if len(cells) != width:
                     raise BadInputError(str(path), f"row {number} has {len(cells)} columns, expected {width}")
+                rows += 1
+                if rows > MAX_FRAMES:
+                    raise BadInputError(str(path), f"more than {MAX_FRAMES:,} rows, expected an episode of at most that many steps")
                 try:
                     block.append([float(cell) for cell in cells])
                 except ValueError as exc:
@@ -44,19 +47,14 @@ def read_matrix(path: Path, width: int) -> np.ndarray:
                 if len(block) == BLOCK_ROWS:
                     blocks.append(np.array(block, dtype=np.float64))
                     block = []
-                    if len(blocks) * BLOCK_ROWS > MAX_FRAMES:
-                        raise BadInputError(str(path), f"more than {MAX_FRAMES:,} rows, expected an episode of at most that many steps")
     except UnicodeDecodeError as exc:
         raise BadInputError(str(path), f"not a text file ({exc.reason})") from exc
     except OSError as exc:
         raise BadInputError(str(path), f"cannot be read ({exc.strerror or exc})") from exc
     if block:
         blocks.append(np.array(block, dtype=np.float64))
-    rows = sum(len(b) for b in blocks)
     if rows == 0:
         raise BadInputError(str(path), "empty episode: no rows, expected at least 1")
-    if rows > MAX_FRAMES:
-        raise BadInputError(str(path), f"more than {MAX_FRAMES:,} rows, expected an episode of at most that many steps")
     return np.concatenate(blocks)
 
 

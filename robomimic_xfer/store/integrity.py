@@ -67,25 +67,34 @@ def _relative(store: MotionStore, path: Path) -> str:
     return path.relative_to(store.root).as_posix()
 
 
-def check_store(store: MotionStore) -> StoreReport:
-    """Compare the catalog with the motion files; read-only."""
+def _survey(store: MotionStore) -> tuple[StoreReport, dict[str, dict]]:
+    """What ``check_store`` reports, and the catalog row each readable motion file carries (by relative path):
+    every file is read once."""
     report = StoreReport()
     try:
-        rows = read_catalog(store.catalog_path)
+        catalog = read_catalog(store.catalog_path)
     except XferError as exc:
-        report.catalog_error, rows = str(exc), None
-    files = {_relative(store, path): path for path in _motion_files(store)}
-    if rows is not None:
-        report.motions = len(rows)
-        report.missing_files = [row.motion_id for row in rows.itertuples() if row.path not in files]
-    listed = set() if rows is None else set(rows["path"])
-    for relative, path in files.items():
-        if _stored_row(path) is None:
-            report.unreadable.append(relative)
-        elif relative not in listed:
-            report.unlisted.append(relative)
+        report.catalog_error, catalog = str(exc), None
+    rows = {}
+    for path in _motion_files(store):
+        row = _stored_row(path)
+        if row is None:
+            report.unreadable.append(_relative(store, path))
+        else:
+            rows[_relative(store, path)] = row
+    listed = set() if catalog is None else set(catalog["path"])
+    if catalog is not None:
+        on_disk = set(rows) | set(report.unreadable)
+        report.motions = len(catalog)
+        report.missing_files = [row.motion_id for row in catalog.itertuples() if row.path not in on_disk]
+    report.unlisted = [relative for relative in rows if relative not in listed]
     report.temporary = [_relative(store, path) for path in _temporary_files(store)]
-    return report
+    return report, rows
+
+
+def check_store(store: MotionStore) -> StoreReport:
+    """Compare the catalog with the motion files; read-only."""
+    return _survey(store)[0]
 
 
 @dataclass
@@ -102,14 +111,8 @@ def repair_store(store: MotionStore) -> RepairReport:
     """Rebuild the catalog from the motion files (under the writers' lock)."""
     store.root.mkdir(parents=True, exist_ok=True)
     with store._lock:
-        before = check_store(store)
-        rows, unreadable = [], []
-        for path in _motion_files(store):
-            row = _stored_row(path)
-            if row is None:
-                unreadable.append(_relative(store, path))
-                continue
-            rows.append({name: row.get(name) for name in CATALOG_SCHEMA.names} | {"path": _relative(store, path)})
+        before, found = _survey(store)
+        rows = [{name: row.get(name) for name in CATALOG_SCHEMA.names} | {"path": relative} for relative, row in found.items()]
         old = None
         if store.catalog_path.exists():
             old = store.catalog_path.with_name(f"{store.catalog_path.name}.old-{time.strftime('%Y%m%d-%H%M%S')}")
@@ -117,8 +120,6 @@ def repair_store(store: MotionStore) -> RepairReport:
         frame = pd.DataFrame(rows, columns=CATALOG_SCHEMA.names) if rows else CATALOG_SCHEMA.empty_table().to_pandas()
         write_catalog(frame, store.catalog_path, file_metadata())
         store.ensure_info()
-        removed = []
-        for path in _temporary_files(store):
-            path.unlink(missing_ok=True)
-            removed.append(_relative(store, path))
-    return RepairReport(len(rows), old, before.missing_files, before.unlisted, unreadable, removed)
+        for relative in before.temporary:
+            (store.root / relative).unlink(missing_ok=True)
+    return RepairReport(len(rows), old, before.missing_files, before.unlisted, before.unreadable, before.temporary)

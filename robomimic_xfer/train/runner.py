@@ -91,7 +91,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     sim = load_sim_model(request.robot)
     reference = load_reference(store, request.robot, request.motion_id)
     run = RunDir(request.run_dir)
-    resume = _resume_point(request, sim.morphology.robot)
+    resume, saved = _resume_point(request, sim.morphology.robot)
     pca = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints) if task.pca.enabled else None
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
@@ -106,7 +106,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         }
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
             runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device="cpu")
-        start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, config) + 1
+        start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config) + 1
         _prepare_run_dir(request, run, resume)
         run.write_config(config)
         if pca is not None:
@@ -215,12 +215,14 @@ def _training_recording(request: TrainRequest, run: RunDir):
     return TrainingRecording(run.recording_path if request.record else None, run.metrics() if request.record else ())
 
 
-def _resume_point(request: TrainRequest, robot: str) -> ResumePoint | None:
-    """The checkpoint to resume from, after checking it is one of ``xfer train``'s, trained for this robot."""
+def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None, dict | None]:
+    """The checkpoint to resume from and its content, after checking it is one of ``xfer train``'s, trained for
+    this robot; (None, None) for a new run."""
     if request.resume is None:
-        return None
+        return None, None
     point = resume_point(request.resume)
-    infos = _read_checkpoint(point.checkpoint).get("infos") or {}
+    saved = _read_checkpoint(point.checkpoint)
+    infos = saved.get("infos") or {}
     if infos.get("robot") != robot:
         raise XferError(f"--resume {point.checkpoint}: trained for robot {infos.get('robot')!r}, not {robot!r}")
     if point.run is not None and _same_folder(point.run.path, request.run_dir):
@@ -232,7 +234,7 @@ def _resume_point(request: TrainRequest, robot: str) -> ResumePoint | None:
         if trained != request.motion_id:
             raise XferError(f"--resume {point.run.path}: the run trains {trained}, not {request.motion_id}; "
                             "resume into a new --run-dir to train on another motion")
-    return point
+    return point, saved
 
 
 def _read_checkpoint(path: Path) -> dict:
@@ -245,10 +247,9 @@ def _read_checkpoint(path: Path) -> dict:
     return saved
 
 
-def _load_checkpoint(runner, point: ResumePoint, config: dict) -> int:
-    """Load ``point`` into ``runner``; returns its iteration. A checkpoint whose networks do not fit this task's
-    observation and action sizes is refused here, before anything is written."""
-    saved = _read_checkpoint(point.checkpoint)
+def _load_checkpoint(runner, point: ResumePoint, saved: dict, config: dict) -> int:
+    """Load ``saved`` (``point``'s content) into ``runner``; returns its iteration. A checkpoint whose networks do
+    not fit this task's observation and action sizes is refused here, before anything is written."""
     try:
         runner.alg.load(saved, None, True)
     except (RuntimeError, KeyError, ValueError) as exc:

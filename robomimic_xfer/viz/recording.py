@@ -83,10 +83,14 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, lanes: l
     reference = reference_from_motion(target_motion, target.canonical_joints)
     recorded = reference_from_motion(source_motion, source.canonical_joints)
     protocol = load_protocol(seeds=[0], gain_scales=[1.0], joint_noise_rad=0.0)
-    default_task = next((lane.subject.task for lane in lanes if lane.subject), None) or load_task()
-    played = [evaluation_with_rollouts(store, robot, motion_id, protocol, lane.subject.task if lane.subject else default_task,
-                                       lane.subject.policy if lane.subject else None, lane.subject.run_dir if lane.subject else None)
-              for lane in lanes]
+    open_loop_task = next((lane.subject.task for lane in lanes if lane.subject), None) or load_task()
+
+    def play(subject: RunSubject | None):
+        if subject is None:
+            return evaluation_with_rollouts(store, robot, motion_id, protocol, open_loop_task)
+        return evaluation_with_rollouts(store, robot, motion_id, protocol, subject.task, subject.policy, subject.run_dir)
+
+    played = [play(lane.subject) for lane in lanes]
     spacing = SPACING * max(source.standing_base_height, target.standing_base_height)
     single = len(lanes) == 1
     roles = ["simulated"] if single else [f"simulated/{slugify(lane.name)}" for lane in lanes]
