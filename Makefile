@@ -6,6 +6,7 @@ VENV ?= .venv
 STORE ?= xfer-store
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+LEROBOT_CHECK := $(VENV)/lerobot-check
 
 .PHONY: setup demo test bench bench-train leaderboards sample clean
 
@@ -21,6 +22,13 @@ $(STAMP): pyproject.toml constraints.txt
 
 setup: $(STAMP)
 
+# LeRobot's own dataset class, for the test that our LeRobot datasets load in it: its pins clash with this
+# environment's, so it goes into a folder of its own (tests/lerobot_check/requirements.txt says why)
+$(LEROBOT_CHECK)/.installed: tests/lerobot_check/requirements.txt | $(STAMP)
+	rm -rf $(LEROBOT_CHECK)
+	$(BIN)/pip install --quiet --no-deps --target $(LEROBOT_CHECK) -r tests/lerobot_check/requirements.txt
+	touch $@
+
 demo: $(STAMP)
 	$(BIN)/xfer ingest --store $(STORE)
 	$(BIN)/xfer robots check solo8
@@ -32,7 +40,7 @@ demo: $(STAMP)
 	$(BIN)/xfer eval runs/demo-solo8 --store $(STORE)
 	$(BIN)/xfer view runs/demo-solo8 --store $(STORE)
 
-test: $(STAMP)
+test: $(STAMP) $(LEROBOT_CHECK)/.installed
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -17,7 +17,8 @@ import tempfile
 from pathlib import Path
 
 from robomimic_xfer.evaluate import evaluate_open_loop, load_protocol
-from robomimic_xfer.evaluate.harness import evaluation_with_rollouts, load_policy
+from robomimic_xfer.evaluate.harness import evaluation_with_rollouts
+from robomimic_xfer.evaluate.policies import load_torchscript
 from robomimic_xfer.evaluate.report import format_metric
 from robomimic_xfer.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
@@ -49,7 +50,7 @@ def main() -> None:
     shutil.rmtree(args.out, ignore_errors=True)
     train(TrainRequest("solo8", motion.motion_id, task, args.out, budget_s=budget_s, record=False, snapshot_minutes=snapshots), store)
     for minutes in snapshots:
-        policy = load_policy(RunDir(args.out).snapshot_path(minutes))
+        policy = load_torchscript(RunDir(args.out).snapshot_path(minutes))
         result, _ = evaluation_with_rollouts(store, "solo8", motion.motion_id, protocol, task, policy, args.out)
         rows[f"trained {minutes:g} min"] = result["metrics"]
     lines = RunDir(args.out).metrics()

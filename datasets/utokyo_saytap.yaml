@@ -8,7 +8,7 @@ attribution: >-
   Tang, Yu, Tan, Zen, Faust, Harada, "SayTap: Language to Quadrupedal Locomotion", arXiv 2306.07580 (2023),
   CC-BY-4.0; distributed in Open X-Embodiment as utokyo_saytap_converted_externally_to_rlds.
 homepage: https://saytap.github.io
-formats: [rlds, saytap-csv]
+formats: [rlds, saytap-csv, lerobot]
 location: gs://gresearch/robotics/utokyo_saytap_converted_externally_to_rlds/0.1.0
 fps: 50
 rlds:
@@ -16,6 +16,8 @@ rlds:
   frame_vector: steps/observation/state
   label: steps/language_instruction
   source_file: episode_metadata/file_path
+lerobot:
+  features: [observation.state]  # lerobot/utokyo_saytap on the Hugging Face Hub: the same 30 values
 frame_width: 30
 frame:
   base_lin_vel: [0, 3]

@@ -15,6 +15,9 @@ from . import __version__
 from .canonical import STAGES
 from .bench.executors import EXECUTORS, executor_named
 from .errors import XferError
+from .evaluate.policies import POLICY_FORMATS
+from .export import EXPORT_FORMATS
+from .lerobot_layout import WRITABLE_VERSIONS
 from .loaders import LOADERS
 from .retarget.methods import RETARGET_METHODS, methods_help
 from .sim.task import DEFAULT_TASK_NAME, shipped_tasks
@@ -125,6 +128,28 @@ MotionOption = Annotated[
     Optional[list[str]],
     typer.Option("--motion", help="A motion id (repeatable). Default: every motion not yet done.", show_default=False),
 ]
+
+
+@app.command()
+def export(
+    out_dir: Annotated[Path, typer.Argument(metavar="OUT", help="A new (missing or empty) folder for the dataset.", show_default=False)],
+    robot: Annotated[str, typer.Option(help="Export this robot's motions.", show_default=False)],
+    stage: Annotated[str, typer.Option(help=f"Which motions: {', '.join(STAGES)}.")] = "retargeted",
+    fmt: Annotated[str, typer.Option("--format", help=f"{', '.join(EXPORT_FORMATS)}.")] = EXPORT_FORMATS[0],
+    version: Annotated[str, typer.Option(help=f"LeRobot layout version: {', '.join(WRITABLE_VERSIONS)}.")] = WRITABLE_VERSIONS[0],
+    motion: Annotated[
+        Optional[list[str]], typer.Option("--motion", help="A motion id (repeatable). Default: all of them.", show_default=False)
+    ] = None,
+    store: StoreOption = Path(DEFAULT_STORE),
+) -> None:
+    """Export a robot's motions as a LeRobot dataset (one episode per motion; `xfer ingest` reads it back)."""
+    from .export import export_motions
+
+    if stage not in STAGES:
+        raise XferError(f"--stage {stage!r}: expected one of {', '.join(STAGES)}")
+    with err.status(f"exporting the {stage} motions of {robot}"):
+        count = export_motions(MotionStore.existing(store), robot, out_dir, stage=stage, fmt=fmt, version=version, motion_ids=motion)
+    out.print(f"wrote {count} episode(s) to {out_dir} ({fmt} {version})", highlight=False, soft_wrap=True)
 
 
 @app.command()
@@ -247,6 +272,8 @@ def eval_(
     method: Annotated[str, typer.Option(help=f"With --baseline, when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
     protocol: Annotated[Optional[Path], typer.Option(help="Protocol YAML (default: the shipped protocol, docs/metrics.md).", show_default=False)] = None,
     output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
+    policy: Annotated[str, typer.Option("--policy", help=f"Which exported policy file of RUN_DIR to run: {', '.join(POLICY_FORMATS)}.")] = "torchscript",
+    export_rollouts: Annotated[Optional[Path], typer.Option("--export-rollouts", help="Also write the rollouts to this new folder as a LeRobot dataset.", show_default=False)] = None,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Score a trained run, or the open-loop baseline, on its reference under the fixed protocol; write a JSON result."""
@@ -254,6 +281,10 @@ def eval_(
     from .evaluate.report import metrics_table, open_loop_warning
 
     _check_output_file(output, "--out")
+    if policy not in POLICY_FORMATS:
+        raise XferError(f"--policy {policy!r}: expected one of {', '.join(POLICY_FORMATS)}")
+    if export_rollouts is not None and export_rollouts.exists() and (not export_rollouts.is_dir() or any(export_rollouts.iterdir())):
+        raise XferError(f"--export-rollouts {export_rollouts}: exists and is not an empty folder; pick a new one")
     settings = load_protocol(protocol)
     motion_store = MotionStore.existing(store)
     if (run_dir is None) == (baseline is None):
@@ -265,18 +296,18 @@ def eval_(
             raise XferError("--baseline open-loop needs --robot and --motion")
         motion_id = _retargeted(motion_store, robot, motion, method)
         with err.status(f"evaluating the open-loop baseline on {motion_id} ({settings.rollouts} rollouts)"):
-            result = evaluate_open_loop(motion_store, robot, motion_id, settings)
+            result = evaluate_open_loop(motion_store, robot, motion_id, settings, rollouts_out=export_rollouts)
         output = output or Path("runs") / "eval" / f"{motion_id}-open-loop.json"
     else:
         with err.status(f"evaluating {run_dir} ({settings.rollouts} rollouts)"):
-            result = evaluate_run(run_dir, motion_store, settings)
+            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts)
         output = output or run_dir / "eval.json"
     write_result(result, output)
     out.print(metrics_table(result))
     warning = open_loop_warning(result)
     if warning:
         out.print(f"[bold yellow]warning:[/] {warning}", highlight=False, soft_wrap=True)
-    out.print(f"wrote {output}", highlight=False, soft_wrap=True)
+    out.print(f"wrote {output}" + (f" and the rollouts to {export_rollouts} (LeRobot)" if export_rollouts else ""), highlight=False, soft_wrap=True)
 
 
 @app.command()

@@ -16,7 +16,8 @@ from .shipped import shipped_dir
 from .yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 CARDS_DIR = shipped_dir("datasets")
-FORMATS = ("rlds", "saytap-csv", "deepmimic")
+FORMATS = ("rlds", "saytap-csv", "deepmimic", "lerobot")
+CONTACT_WIDTH = 4  # one 0/1 value per leg, FL FR HL HR; above 0.5 is a foot on the floor
 
 
 class JointMapping(StrictModel):
@@ -44,6 +45,12 @@ class RldsKeys(StrictModel):
     source_file: str | None = None
 
 
+class LeRobotKeys(StrictModel):
+    """Which per-frame features of a LeRobot dataset make the frame vector, concatenated in this order."""
+
+    features: list[str] = Field(min_length=1)
+
+
 class DatasetCard(StrictModel):
     """A motion source: what it is, its licence, and how one frame vector maps to canonical store columns."""
 
@@ -54,7 +61,7 @@ class DatasetCard(StrictModel):
     licence: str
     attribution: str
     homepage: str = ""
-    formats: list[Literal["rlds", "saytap-csv", "deepmimic"]] = Field(min_length=1)
+    formats: list[Literal[FORMATS]] = Field(min_length=1)
     location: str | None = None
     fps: float | None = Field(default=None, gt=0)
     frame_width: int = Field(gt=0)
@@ -63,10 +70,12 @@ class DatasetCard(StrictModel):
     quaternion_order: Literal["wxyz", "xyzw"] = "wxyz"
     base_quat_offset: tuple[float, float, float, float] | None = None
     rlds: RldsKeys | None = None
+    lerobot: LeRobotKeys | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> "DatasetCard":
-        widths = {**{name: len(axes) for name, axes in VECTOR_FIELDS.items()}, **{n: len(self.joints) for n in JOINT_FIELDS}}
+        widths = {**{name: len(axes) for name, axes in VECTOR_FIELDS.items()}, **{n: len(self.joints) for n in JOINT_FIELDS},
+                  "contact": CONTACT_WIDTH}
         for field, (start, stop) in self.frame.items():
             if field not in widths:
                 raise ValueError(f"frame.{field}: unknown field; expected one of {', '.join(widths)}")
@@ -79,6 +88,8 @@ class DatasetCard(StrictModel):
             raise ValueError("joints: a canonical joint is listed twice")
         if "rlds" in self.formats and self.rlds is None:
             raise ValueError("rlds: required when formats lists rlds")
+        if "lerobot" in self.formats and self.lerobot is None:
+            raise ValueError("lerobot: required when formats lists lerobot")
         if "joint_pos" not in self.frame:
             raise ValueError("frame.joint_pos: required")
         return self

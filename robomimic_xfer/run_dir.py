@@ -10,6 +10,7 @@
       pca.json                      the motion PCA of the PCA reward, when it is on
       snapshots/policy_<M>min.pt    the policy after M minutes, when asked for
       policy.pt                     the TorchScript actor, exported when training stops
+      policy.onnx                   the same actor as ONNX (input ``obs``, output ``actions``; docs/deploy.md)
       training.rrd                  the live Rerun recording of the metrics
 
 A new run goes into a folder that is missing or empty; any other folder is refused unless ``force`` moves its
@@ -35,6 +36,7 @@ METRICS = "metrics.jsonl"
 CHECKPOINTS = "checkpoints"
 PCA = "pca.json"
 POLICY = "policy.pt"
+ONNX_POLICY = "policy.onnx"
 TRAINING_RECORDING = "training.rrd"
 REQUIRED_CONFIG_KEYS = ("robot", "robot_yaml", "motion_id", "task")
 CHECKPOINT_NAME = re.compile(r"model_(\d+)\.pt")
@@ -55,6 +57,10 @@ class RunDir:
     @property
     def policy_path(self) -> Path:
         return self.path / POLICY
+
+    @property
+    def onnx_policy_path(self) -> Path:
+        return self.path / ONNX_POLICY
 
     @property
     def pca_path(self) -> Path:

@@ -9,10 +9,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "robomimic_xfer"
 # lowest first; a top-level module or subpackage of robomimic_xfer may import only from layers before its own
 LAYERS = [
     {"__init__", "errors"},
-    {"canonical", "quaternion", "yaml_config", "shipped", "paths", "atomic", "quiet_tensorflow"},
-    {"motion", "dataset_card", "run_dir"},
+    {"canonical", "quaternion", "yaml_config", "shipped", "paths", "atomic", "quiet_tensorflow", "lerobot_layout"},
+    {"motion", "dataset_card", "run_dir", "lerobot_fields"},
     {"store", "loaders"},
-    {"ingest", "robots"},
+    {"ingest", "export", "robots"},
     {"sim", "retarget"},
     {"evaluate"},
     {"viz"},

@@ -23,7 +23,9 @@ from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
 from ..atomic import write_text_atomic
 from .metrics import TRACKING, compute_metrics, worse_than
+from .policies import load_run_policy
 from .protocol import EvalProtocol
+from .rollout_export import export_rollouts
 from .recording import Policy, Rollouts, record_rollouts
 
 RESULT_SCHEMA_VERSION = 1
@@ -41,42 +43,36 @@ class RunSubject:
     policy: Policy
 
 
-def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None) -> dict:
-    """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction)."""
-    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task())[0]
+def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None,
+                       rollouts_out: Path | None = None) -> dict:
+    """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction).
+    ``rollouts_out``: also write the rollouts there as a LeRobot dataset."""
+    result, rollouts = evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task())
+    if rollouts_out is not None:
+        export_rollouts(rollouts, store.load(motion_id), protocol, rollouts_out)
+    return result
 
 
-def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol) -> dict:
-    """The trained policy of ``run_dir`` (``xfer train``'s run directory) on the motion it was trained on, against
-    the open-loop baseline of the same reference: ``open_loop`` holds the baseline's tracking metrics and
-    ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks at least as well everywhere)."""
-    subject = run_subject(run_dir)
-    result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy, run_dir,
-                                         against_open_loop=True)
-    return result | {"training": training_summary(run_dir, subject.config)}
+def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
+                 rollouts_out: Path | None = None) -> dict:
+    """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
+    the motion it was trained on, against the open-loop baseline of the same reference: ``open_loop`` holds the
+    baseline's tracking metrics and ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks
+    at least as well everywhere). ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
+    subject = run_subject(run_dir, policy_format)
+    result, rollouts = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
+                                                run_dir, against_open_loop=True)
+    if rollouts_out is not None:
+        export_rollouts(rollouts, store.load(subject.motion_id), protocol, rollouts_out)
+    return result | {"policy_format": policy_format, "training": training_summary(run_dir, subject.config)}
 
 
-def run_subject(run_dir: Path) -> RunSubject:
+def run_subject(run_dir: Path, policy_format: str = "torchscript") -> RunSubject:
     run = RunDir(run_dir)
     config = run.read_config()
-    if not run.policy_path.is_file():
-        raise XferError(f"{run.policy_path}: no exported policy (training exports policy.pt when it ends; resume it to finish)")
+    policy = load_run_policy(run, policy_format)
     robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
-    return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), load_policy(run.policy_path))
-
-
-def load_policy(path: Path) -> Policy:
-    """The TorchScript actor of a run as a function of numpy observations."""
-    import torch
-
-    module = torch.jit.load(str(path))
-    module.eval()
-
-    def act(observations: np.ndarray) -> np.ndarray:
-        with torch.inference_mode():
-            return module(torch.as_tensor(observations, dtype=torch.float32)).numpy().astype(np.float64)
-
-    return act
+    return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), policy)
 
 
 def training_summary(run_dir: Path, config: dict) -> dict:

@@ -29,6 +29,8 @@ class Rollouts:
     fps: float
     physics_dt: float
     joint_pos: np.ndarray  # (R, T, dof) rad
+    joint_vel: np.ndarray  # (R, T, dof) rad/s
+    joint_target: np.ndarray  # (R, T, dof) rad, the PD targets of each step (reference plus correction)
     base_pos: np.ndarray  # (R, T, 3) m, world
     base_quat: np.ndarray  # (R, T, 4) w x y z
     base_vel: np.ndarray  # (R, T, 6) linear (base frame, m/s) and angular (rad/s) velocity
@@ -72,7 +74,8 @@ def _record_group(sim: SimModel, reference: Reference, task: TaskConfig, protoco
             reward, _, _, info = env.step(actions)
             qpos = info["state"][:, env.batch.qpos]
             for key, value in (
-                ("joint_pos", qpos[:, sim.qpos_index]), ("base_pos", qpos[:, :3]), ("base_quat", qpos[:, 3:7]),
+                ("joint_pos", qpos[:, sim.qpos_index]), ("joint_vel", info["state"][:, env.batch.qvel][:, sim.dof_index]),
+                ("joint_target", info["joint_target"]), ("base_pos", qpos[:, :3]), ("base_quat", qpos[:, 3:7]),
                 ("base_vel", info["base_velocity"]), ("contacts", info["contacts"]), ("nonfoot", info["nonfoot"]),
                 ("feet_pos", info["feet_pos"]), ("torque", info["torque"]), ("torque_joint_vel", info["substep_joint_vel"]),
                 ("states", info["state"]),

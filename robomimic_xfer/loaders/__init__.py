@@ -9,11 +9,14 @@ from __future__ import annotations
 from pathlib import Path
 from types import ModuleType
 
-from ..dataset_card import DatasetCard, cards_for_format
-from ..errors import BadInputError, XferError
-from . import deepmimic, rlds, saytap_csv
+import numpy as np
 
-LOADERS: dict[str, ModuleType] = {module.FORMAT: module for module in (rlds, saytap_csv, deepmimic)}
+from ..dataset_card import DatasetCard, cards_for_format, load_card
+from ..errors import BadInputError, XferError
+from .. import lerobot_layout
+from . import deepmimic, lerobot, rlds, saytap_csv
+
+LOADERS: dict[str, ModuleType] = {module.FORMAT: module for module in (rlds, lerobot, saytap_csv, deepmimic)}
 
 
 def loader_for(fmt: str) -> ModuleType:
@@ -23,7 +26,7 @@ def loader_for(fmt: str) -> ModuleType:
 
 
 def detect_format(location: str) -> str:
-    """The format of ``location`` from its path: an RLDS folder, ``.csv`` files, or JSON clips."""
+    """The format of ``location`` from its path: an RLDS or LeRobot folder, ``.csv`` files, or JSON clips."""
     if location.startswith("gs://"):
         return "rlds"
     path = Path(location)
@@ -32,6 +35,8 @@ def detect_format(location: str) -> str:
     if path.is_dir():
         if (path / "dataset_info.json").exists() or (path / "features.json").exists():
             return "rlds"
+        if lerobot_layout.is_dataset(path):
+            return "lerobot"
         suffixes = {p.suffix.lower() for p in path.iterdir() if p.is_file()}
     else:
         suffixes = {path.suffix.lower()}
@@ -50,8 +55,19 @@ def _frame_width(fmt: str, location: str) -> int | None:
     return len(line.split(",")) if line else None
 
 
+def _lerobot_width(card: DatasetCard, features: dict) -> int | None:
+    """Values per frame of the card's LeRobot features in this dataset (None: one of them is missing)."""
+    if any(name not in features for name in card.lerobot.features):
+        return None
+    return sum(int(np.prod(features[name].get("shape") or [1])) for name in card.lerobot.features)
+
+
 def pick_card(fmt: str, location: str) -> DatasetCard:
-    """The dataset card for an input: the only card for its format, else by RLDS name or values per frame."""
+    """The dataset card for an input: the card an exported LeRobot dataset carries, else the only shipped card for
+    its format, else by RLDS name or values per frame."""
+    own_card = Path(location) / lerobot.CARD_FILE
+    if fmt == "lerobot" and own_card.is_file():
+        return load_card(str(own_card))
     candidates = cards_for_format(fmt)
     if len(candidates) == 1:
         return candidates[0]  # the loader reports any mismatch per episode, naming the file
@@ -59,6 +75,10 @@ def pick_card(fmt: str, location: str) -> DatasetCard:
         name = rlds.open_builder(location).info.name
         matches = [card for card in candidates if card.rlds.dataset_name == name]
         what = f"RLDS dataset {name!r}"
+    elif fmt == "lerobot":
+        features = lerobot_layout.read_info(Path(location))["features"]
+        matches = [card for card in candidates if _lerobot_width(card, features) == card.frame_width]
+        what = f"LeRobot features {', '.join(features)}"
     else:
         width = _frame_width(fmt, location)
         matches = [card for card in candidates if card.frame_width == width]

@@ -26,7 +26,8 @@ def _check_matrix(card: DatasetCard, matrix: np.ndarray, where: str, vector_name
 
 
 def decode_frames(card: DatasetCard, matrix: np.ndarray, where: str, vector_name: str) -> dict[str, np.ndarray]:
-    """Canonical columns (joints in canonical order, absolute angles, (w, x, y, z) quaternions) from frame vectors."""
+    """Canonical columns (joints in canonical order, absolute angles, (w, x, y, z) quaternions, contacts above 0.5
+    as feet down) from frame vectors."""
     matrix = _check_matrix(card, matrix, where, vector_name)
     order = sorted(range(len(card.joints)), key=lambda i: CANONICAL_JOINTS.index(card.joints[i].canonical))
     joints = [card.joints[i] for i in order]
@@ -42,6 +43,8 @@ def decode_frames(card: DatasetCard, matrix: np.ndarray, where: str, vector_name
             values = direction * values[:, order]
         elif field == "base_quat":
             values = _base_quaternion(card, values, where)
+        elif field == "contact":
+            values = values > 0.5
         names = field_columns(field, canonical) if field not in VECTOR_FIELDS else field_columns(field)
         data.update(zip(names, values.T))
     return data

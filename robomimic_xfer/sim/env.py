@@ -196,6 +196,7 @@ class ImitationEnv:
             "feet_pos": feet,  # (envs, 4, 3) world positions of the foot frames
             "frame": frame,
             "episode_steps": frame - self.start + 1,  # (envs,) policy steps of each copy's episode so far
+            "joint_target": joint_target,  # (envs, dof) rad, this step's PD targets
             "torque": torque,  # (envs, substeps, dof) N m
             "substep_joint_vel": qd_before,  # (envs, substeps, dof) rad/s, the joint velocities the torques act at
         }

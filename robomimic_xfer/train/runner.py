@@ -22,11 +22,12 @@ from .. import __version__
 from ..errors import XferError
 from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
-from ..run_dir import POLICY, ResumePoint, RunDir, prepare_new_run, resume_point
+from ..run_dir import ResumePoint, RunDir, prepare_new_run, resume_point
 from ..sim.env import ImitationEnv
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig
 from ..store import MotionStore
+from .export import export_policy, export_torchscript
 from .vec_env import RslImitationEnv
 
 
@@ -172,8 +173,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
                 save(iteration)
             for minutes in pending_snapshots[:]:
                 if line["elapsed_s"] >= 60.0 * minutes:
-                    path = run.snapshot_path(minutes)
-                    runner.export_policy_to_jit(str(path.parent), path.name)
+                    export_torchscript(runner.alg.get_policy(), run.snapshot_path(minutes))
                     pending_snapshots.remove(minutes)
             if progress is not None:
                 progress(done, total, line)
@@ -184,11 +184,11 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
         if finished is not None and finished != saved_iteration:
             save(finished)
         if saved_iteration >= 0:
-            runner.export_policy_to_jit(str(run.path), POLICY)
+            export_policy(runner.alg.get_policy(), run)
         where = f"checkpoint {run.checkpoint_path(saved_iteration)} saved" if saved_iteration >= 0 else "no iteration finished, nothing saved"
         raise TrainingInterrupted(f"training interrupted after iteration {saved_iteration}: {where}; "
                                   f"`xfer train --resume {run.path}` continues it") from None
-    runner.export_policy_to_jit(str(run.path), POLICY)
+    export_policy(runner.alg.get_policy(), run)
 
 
 @contextlib.contextmanager
