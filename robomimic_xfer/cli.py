@@ -17,7 +17,7 @@ from .bench.executors import EXECUTORS, executor_named
 from .errors import XferError
 from .evaluate.policies import POLICY_FORMATS
 from .export import EXPORT_FORMATS
-from .lerobot_layout import WRITABLE_VERSIONS
+from .lerobot_layout import WRITABLE_VERSIONS, check_new_folder
 from .loaders import LOADERS
 from .retarget.methods import RETARGET_METHODS, methods_help
 from .sim.task import DEFAULT_TASK_NAME, shipped_tasks
@@ -132,7 +132,7 @@ MotionOption = Annotated[
 
 @app.command()
 def export(
-    out_dir: Annotated[Path, typer.Argument(metavar="OUT", help="A new (missing or empty) folder for the dataset.", show_default=False)],
+    out_dir: Annotated[Path, typer.Argument(metavar="OUT_DIR", help="A new (missing or empty) folder for the dataset.", show_default=False)],
     robot: Annotated[str, typer.Option(help="Export this robot's motions.", show_default=False)],
     stage: Annotated[str, typer.Option(help=f"Which motions: {', '.join(STAGES)}.")] = "retargeted",
     fmt: Annotated[str, typer.Option("--format", help=f"{', '.join(EXPORT_FORMATS)}.")] = EXPORT_FORMATS[0],
@@ -283,8 +283,8 @@ def eval_(
     _check_output_file(output, "--out")
     if policy not in POLICY_FORMATS:
         raise XferError(f"--policy {policy!r}: expected one of {', '.join(POLICY_FORMATS)}")
-    if export_rollouts is not None and export_rollouts.exists() and (not export_rollouts.is_dir() or any(export_rollouts.iterdir())):
-        raise XferError(f"--export-rollouts {export_rollouts}: exists and is not an empty folder; pick a new one")
+    if export_rollouts is not None:
+        check_new_folder(export_rollouts)
     settings = load_protocol(protocol)
     motion_store = MotionStore.existing(store)
     if (run_dir is None) == (baseline is None):

@@ -12,7 +12,7 @@ from .canonical import FIELDS, field_columns
 from .dataset_card import load_card
 from .errors import XferError
 from .lerobot_fields import card_text, episode, features_for, ordered_fields
-from .lerobot_layout import WRITABLE_VERSIONS, write_dataset
+from .lerobot_layout import WRITABLE_VERSIONS, check_new_folder, write_dataset
 from .loaders.lerobot import CARD_FILE
 from .motion import Motion
 from .store import MotionStore
@@ -25,6 +25,7 @@ def export_motions(store: MotionStore, robot: str, out: Path, *, stage: str = "r
     """Write the ``stage`` motions of ``robot`` (or just ``motion_ids``) to ``out``; returns how many."""
     if fmt not in EXPORT_FORMATS:
         raise XferError(f"--format {fmt!r}: expected one of {', '.join(EXPORT_FORMATS)}")
+    check_new_folder(out, version)
     motions = _motions(store, robot, stage, motion_ids)
     joint_names = motions[0].joint_names
     fps = {motion.fps for motion in motions}

@@ -197,6 +197,14 @@ def _task_names(root: Path, info: dict) -> dict[int, str]:
 # --- writing ---
 
 
+def check_new_folder(root: Path, version: str = WRITABLE_VERSIONS[0]) -> None:
+    """Refuse, before any work, a target that holds something or a version this module does not write."""
+    if version not in WRITABLE_VERSIONS:
+        raise XferError(f"LeRobot version {version!r}: expected one of {', '.join(WRITABLE_VERSIONS)}")
+    if root.exists() and (not root.is_dir() or any(root.iterdir())):
+        raise XferError(f"{root}: exists and is not an empty folder; pick a new output folder")
+
+
 def write_dataset(root: Path, *, fps: float, robot_type: str, features: dict[str, Feature], episodes: Iterable[Episode],
                   version: str = WRITABLE_VERSIONS[0], extra_files: dict[str, str] | None = None) -> int:
     """Write ``episodes`` as a LeRobot dataset at ``root`` (a missing or empty folder); returns the episode count.
@@ -204,10 +212,7 @@ def write_dataset(root: Path, *, fps: float, robot_type: str, features: dict[str
     ``extra_files`` maps paths inside the dataset to text (a README, a dataset card). The dataset is built in a
     hidden folder beside ``root`` and renamed into place, so ``root`` is either complete or untouched.
     """
-    if version not in WRITABLE_VERSIONS:
-        raise XferError(f"LeRobot version {version!r}: expected one of {', '.join(WRITABLE_VERSIONS)}")
-    if root.exists() and (not root.is_dir() or any(root.iterdir())):
-        raise XferError(f"{root}: exists and is not an empty folder; pick a new output folder")
+    check_new_folder(root, version)
     episodes = list(episodes)
     if not episodes:
         raise XferError(f"{root}: nothing to write (no episodes)")

@@ -7,10 +7,12 @@ from pathlib import Path
 
 import pytest
 
+from robomimic_xfer.dataset_card import CARDS_DIR
 from robomimic_xfer.ingest import SAMPLE_LOCATION
 from robomimic_xfer.store import MotionStore
 
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+LEROBOT_SAMPLE = CARDS_DIR / "saytap_sample" / "lerobot" / "utokyo_saytap"  # the bundled sample, LeRobot v3.0
 EXCERPT_FILES = ("trot_forward_slowly.csv", "trot_backward_slowly.csv", "bound_forward_slowly.csv")
 
 
@@ -61,6 +63,18 @@ def solo8_motion(tmp_path_factory) -> tuple[MotionStore, str]:
     raw = store.catalog(stage="raw")
     (motion,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
     return store, motion.motion_id
+
+
+@pytest.fixture(scope="module")
+def lerobot_retargeted(tmp_path_factory) -> MotionStore:
+    """A store with the LeRobot copy of the bundled sample, every episode retargeted to Solo8 by mask."""
+    from robomimic_xfer.ingest import ingest
+    from robomimic_xfer.retarget.pipeline import retarget_many
+
+    store = MotionStore(tmp_path_factory.mktemp("lerobot") / "store")
+    ingest(str(LEROBOT_SAMPLE), store)
+    retarget_many(store, "solo8", "mask", list(store.catalog(stage="raw")["motion_id"]))
+    return store
 
 
 def tiny_task():

@@ -38,6 +38,10 @@ def _broken(tmp_path, edit):
         (lambda c: c.pop("licence"), r"broken.yaml: licence: Field required"),
         (lambda c: c.update(robot="x/../../elsewhere"), r"broken.yaml: robot: String should match pattern"),
         (lambda c: c.update(fps=float("nan")), r"broken.yaml: fps: Input should be a finite number"),
+        (lambda c: c.pop("lerobot"), r"broken.yaml: .*lerobot: required when formats lists lerobot"),
+        (lambda c: c["lerobot"].update(features=[]), r"broken.yaml: lerobot.features: List should have at least 1 item"),
+        (lambda c: c["frame"].update(contact=[0, 3]), r"frame.contact: spans 3 values, expected 4"),
+        (lambda c: c.update(formats=["hdf5"]), r"broken.yaml: formats.0: Input should be 'rlds', 'saytap-csv', 'deepmimic' or 'lerobot'"),
     ],
 )
 def test_broken_card_errors_name_file_and_key(tmp_path, edit, message):

@@ -9,7 +9,7 @@ import pytest
 import typer.main
 
 from robomimic_xfer.cli import app
-from robomimic_xfer.dataset_card import DatasetCard, JointMapping, RldsKeys
+from robomimic_xfer.dataset_card import DatasetCard, JointMapping, LeRobotKeys, RldsKeys
 from robomimic_xfer.store.catalog import CATALOG_SCHEMA
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -49,7 +49,7 @@ def test_every_catalog_column_is_in_the_store_doc():
 
 def test_every_dataset_card_key_is_in_the_datasets_doc():
     text = (DOCS / "datasets.md").read_text()
-    keys = [*DatasetCard.model_fields, *JointMapping.model_fields, *RldsKeys.model_fields]
+    keys = [*DatasetCard.model_fields, *JointMapping.model_fields, *RldsKeys.model_fields, *LeRobotKeys.model_fields]
     assert not [key for key in keys if f"`{key}`" not in text]
 
 
