@@ -11,7 +11,6 @@ import platform
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 
 from .. import __version__
 from ..errors import XferError
