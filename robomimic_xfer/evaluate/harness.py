@@ -11,7 +11,6 @@ import platform
 from dataclasses import dataclass
 from pathlib import Path
 
-
 from .. import __version__
 from ..errors import XferError
 from ..robots import load_sim_model
