@@ -19,7 +19,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.robots import load_sim_model
 from robomimic_xfer.sim.batch import BatchSim

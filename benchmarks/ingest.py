@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from robomimic_xfer.dataset_card import load_card
-from robomimic_xfer.ingest import SAMPLE_LOCATION, ingest
+from robomimic_xfer.loaders.card import load_card
+from robomimic_xfer.loaders.ingest import SAMPLE_LOCATION, ingest
 from robomimic_xfer.loaders import rlds
 from robomimic_xfer.store import MotionStore
 

@@ -19,7 +19,7 @@ import numpy as np
 import onnxruntime
 import torch
 
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.run_dir import RunDir
 from robomimic_xfer.sim.task import load_task

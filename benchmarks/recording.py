@@ -19,7 +19,7 @@ from pathlib import Path
 
 from robomimic_xfer.evaluate.harness import evaluation_with_rollouts
 from robomimic_xfer.evaluate.protocol import load_protocol
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.sim.task import load_task
 from robomimic_xfer.store import MotionStore

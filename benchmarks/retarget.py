@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.ik import ik_retarget
 from robomimic_xfer.retarget.kinematics import LegKinematics
 from robomimic_xfer.retarget.mask import mask_retarget

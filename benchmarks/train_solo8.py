@@ -20,7 +20,7 @@ from robomimic_xfer.evaluate import evaluate_open_loop, load_protocol
 from robomimic_xfer.evaluate.harness import evaluation_with_rollouts
 from robomimic_xfer.evaluate.policies import load_torchscript
 from robomimic_xfer.evaluate.report import format_metric
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.run_dir import RunDir
 from robomimic_xfer.sim.task import load_task

@@ -79,7 +79,7 @@ def ingest(
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Ingest motion episodes into the store as raw motions (idempotent: stored motions are skipped)."""
-    from .ingest import ingest as run_ingest
+    from .loaders.ingest import ingest as run_ingest
 
     motion_store = MotionStore(store)  # ingest makes the store
     report = run_ingest(source, motion_store, fmt=fmt, dataset=dataset, skip_bad=skip_bad, show_progress=err.is_terminal)

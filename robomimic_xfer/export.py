@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .canonical import FIELDS, field_columns
-from .dataset_card import load_card
+from .loaders.card import load_card
 from .errors import XferError
 from .lerobot_fields import card_text, episode, features_for, ordered_fields
 from .lerobot_layout import WRITABLE_VERSIONS, check_new_folder, write_dataset

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from robomimic_xfer.dataset_card import CARDS_DIR
-from robomimic_xfer.ingest import SAMPLE_LOCATION
+from robomimic_xfer.loaders.card import CARDS_DIR
+from robomimic_xfer.loaders.ingest import SAMPLE_LOCATION
 from robomimic_xfer.store import MotionStore
 
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
@@ -55,7 +55,7 @@ def csv_windows(excerpts: Path, out: Path, count: int, rows: int = 60) -> Path:
 @pytest.fixture(scope="module")
 def solo8_motion(tmp_path_factory) -> tuple[MotionStore, str]:
     """A store with the bundled sample and its "trot forward slowly" retargeted to Solo8 by mask, per test module."""
-    from robomimic_xfer.ingest import ingest
+    from robomimic_xfer.loaders.ingest import ingest
     from robomimic_xfer.retarget.pipeline import retarget_many
 
     store = MotionStore(tmp_path_factory.mktemp("solo8") / "store")
@@ -68,7 +68,7 @@ def solo8_motion(tmp_path_factory) -> tuple[MotionStore, str]:
 @pytest.fixture(scope="module")
 def lerobot_retargeted(tmp_path_factory) -> MotionStore:
     """A store with the LeRobot copy of the bundled sample, every episode retargeted to Solo8 by mask."""
-    from robomimic_xfer.ingest import ingest
+    from robomimic_xfer.loaders.ingest import ingest
     from robomimic_xfer.retarget.pipeline import retarget_many
 
     store = MotionStore(tmp_path_factory.mktemp("lerobot") / "store")

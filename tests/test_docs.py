@@ -9,7 +9,7 @@ import pytest
 import typer.main
 
 from robomimic_xfer.cli import app
-from robomimic_xfer.dataset_card import DatasetCard, JointMapping, LeRobotKeys, RldsKeys
+from robomimic_xfer.loaders.card import DatasetCard, JointMapping, LeRobotKeys, RldsKeys
 from robomimic_xfer.store.catalog import CATALOG_SCHEMA
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"

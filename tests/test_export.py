@@ -10,10 +10,10 @@ from typer.testing import CliRunner
 
 from robomimic_xfer import lerobot_layout as layout
 from robomimic_xfer.cli import app
-from robomimic_xfer.dataset_card import load_card
+from robomimic_xfer.loaders.card import load_card
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.export import export_motions
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.loaders.lerobot import CARD_FILE
 from robomimic_xfer.store import MotionStore
 

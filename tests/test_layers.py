@@ -10,9 +10,10 @@ PACKAGE = Path(__file__).resolve().parents[1] / "robomimic_xfer"
 LAYERS = [
     {"__init__", "errors"},
     {"canonical", "quaternion", "yaml_config", "shipped", "paths", "atomic", "quiet_tensorflow", "lerobot_layout"},
-    {"motion", "dataset_card", "run_dir", "lerobot_fields"},
-    {"store", "loaders"},
-    {"ingest", "export", "robots"},
+    {"motion", "run_dir", "lerobot_fields"},
+    {"store"},
+    {"loaders"},
+    {"export", "robots"},
     {"sim", "retarget"},
     {"evaluate"},
     {"viz"},

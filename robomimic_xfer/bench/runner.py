@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..errors import XferError
-from ..ingest import ingest
+from ..loaders.ingest import ingest
 from ..retarget.pipeline import retarget_many
 from ..store import MotionStore
 from ..yaml_config import ConfigError

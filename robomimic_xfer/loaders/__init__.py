@@ -1,4 +1,5 @@
-"""Loaders: one module per source format, each with ``FORMAT``, ``count_episodes`` and ``iter_episodes``.
+"""Loaders: reading motion sources. Dataset cards (``card.py``) say what a source's values mean; one module per
+source format, each with ``FORMAT``, ``count_episodes`` and ``iter_episodes``, reads them; ``ingest.py`` stores them.
 
 ``iter_episodes(location, card)`` yields a raw Motion per episode, or the BadInputError that episode produced, so
 that the caller decides whether a bad episode stops the ingest (the default) or is skipped (``--skip-bad``).
@@ -11,10 +12,10 @@ from types import ModuleType
 
 import numpy as np
 
-from ..dataset_card import DatasetCard, cards_for_format, load_card
-from ..errors import BadInputError, XferError
 from .. import lerobot_layout
+from ..errors import BadInputError, XferError
 from . import deepmimic, lerobot, rlds, saytap_csv
+from .card import DatasetCard, cards_for_format, load_card
 
 LOADERS: dict[str, ModuleType] = {module.FORMAT: module for module in (rlds, lerobot, saytap_csv, deepmimic)}
 

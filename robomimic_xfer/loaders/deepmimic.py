@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..dataset_card import DatasetCard
+from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance
 from .files import input_files, label_from_filename, read_text

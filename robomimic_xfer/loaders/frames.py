@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..canonical import CANONICAL_JOINTS, VECTOR_FIELDS, field_columns
-from ..dataset_card import DatasetCard
+from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance, build_motion
 from ..quaternion import quat_conjugate, quat_multiply, quat_normalize, xyzw_to_wxyz

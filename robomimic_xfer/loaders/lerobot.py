@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import lerobot_layout as layout
-from ..dataset_card import DatasetCard
+from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance
 from .frames import motion_from_frames

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from ..dataset_card import DatasetCard
+from .card import DatasetCard
 from ..errors import BadInputError
 from ..quiet_tensorflow import quiet_tensorflow
 from ..motion import Motion, Provenance

@@ -16,7 +16,7 @@ from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
 from robomimic_xfer.evaluate.policies import POLICY_FORMATS, load_run_policy
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.run_dir import RunDir
 from robomimic_xfer.sim.reference import load_reference
 from robomimic_xfer.store import MotionStore

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from robomimic_xfer.errors import BadInputError
-from robomimic_xfer.ingest import IngestError, ingest
+from robomimic_xfer.loaders.ingest import IngestError, ingest
 from tests.conftest import shared_path
 
 

@@ -14,7 +14,7 @@ import pytest
 
 from robomimic_xfer import lerobot_layout as layout
 from robomimic_xfer.errors import BadInputError
-from robomimic_xfer.ingest import IngestError, ingest
+from robomimic_xfer.loaders.ingest import IngestError, ingest
 from robomimic_xfer.loaders import detect_format
 from robomimic_xfer.store import MotionStore
 from tests.conftest import LEROBOT_SAMPLE

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robomimic_xfer.dataset_card import load_card
+from robomimic_xfer.loaders.card import load_card
 from robomimic_xfer.errors import BadInputError
-from robomimic_xfer.ingest import SAMPLE_LOCATION, IngestError, ingest
+from robomimic_xfer.loaders.ingest import SAMPLE_LOCATION, IngestError, ingest
 from robomimic_xfer.loaders import rlds
 from tests.conftest import EXCERPT_FILES, shared_path
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import yaml
 
-from robomimic_xfer.dataset_card import card_path
+from robomimic_xfer.loaders.card import card_path
 from robomimic_xfer.errors import BadInputError, XferError
-from robomimic_xfer.ingest import IngestError, ingest
+from robomimic_xfer.loaders.ingest import IngestError, ingest
 from robomimic_xfer.loaders import detect_format
 from tests.conftest import EXCERPT_FILES
 
@@ -113,7 +113,7 @@ def test_an_input_without_motions_is_an_error_even_with_skip_bad(tmp_path, store
     (folder / "bad.csv").write_text("1,2\n")
     with pytest.raises(IngestError, match="bad.csv"):
         ingest(str(folder), store, skip_bad=True)  # nothing good to store: not a success with 0 added
-    monkeypatch.setattr("robomimic_xfer.ingest.read_motions", lambda *args: ([], []))
+    monkeypatch.setattr("robomimic_xfer.loaders.ingest.read_motions", lambda *args: ([], []))
     with pytest.raises(XferError, match="all-bad: no motion episodes in it"):
         ingest(str(folder), store)
     assert store.catalog().empty

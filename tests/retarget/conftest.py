@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import process_many
 from robomimic_xfer.store import MotionStore
 

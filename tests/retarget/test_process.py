@@ -90,7 +90,7 @@ def test_a_robot_without_yaml_cannot_be_processed(work_store):
     from tests.conftest import shared_path
 
     ingest_location = shared_path("motion_imitation", "motions", "dog_pace.txt")
-    from robomimic_xfer.ingest import ingest
+    from robomimic_xfer.loaders.ingest import ingest
 
     motion_id = ingest(str(ingest_location), work_store).added[0]
     with pytest.raises(XferError, match="its robot has no robot YAML"):

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_motion
 from robomimic_xfer.robots import load_sim_model
 from robomimic_xfer.sim.env import RESET_FOOT_MARGIN_M, TERMINATIONS, ImitationEnv

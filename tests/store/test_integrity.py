@@ -7,7 +7,7 @@ import pandas as pd
 from typer.testing import CliRunner
 
 from robomimic_xfer.cli import app
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.store import MotionStore
 from robomimic_xfer.store.catalog import write_catalog
 from robomimic_xfer.store.integrity import check_store, repair_store

@@ -13,7 +13,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from robomimic_xfer.errors import XferError
-from robomimic_xfer.ingest import ingest
+from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.motion import SCHEMA_VERSION
 from robomimic_xfer import atomic
 from robomimic_xfer.store import MotionStore, motion_store

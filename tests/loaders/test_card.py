@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from robomimic_xfer.dataset_card import card_path, list_cards, load_card
+from robomimic_xfer.loaders.card import card_path, list_cards, load_card
 from robomimic_xfer.yaml_config import ConfigError
 
 

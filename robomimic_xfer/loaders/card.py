@@ -11,9 +11,9 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from .canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
-from .shipped import shipped_dir
-from .yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
+from ..canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
+from ..shipped import shipped_dir
+from ..yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 CARDS_DIR = shipped_dir("datasets")
 FORMATS = ("rlds", "saytap-csv", "deepmimic", "lerobot")

@@ -10,11 +10,11 @@ from dataclasses import dataclass, field
 
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from .dataset_card import CARDS_DIR, DatasetCard, load_card
-from .errors import BadInputError, XferError
-from .loaders import detect_format, loader_for, pick_card
-from .motion import Motion
-from .store import MotionStore
+from .card import CARDS_DIR, DatasetCard, load_card
+from ..errors import BadInputError, XferError
+from . import detect_format, loader_for, pick_card
+from ..motion import Motion
+from ..store import MotionStore
 
 SAMPLE_LOCATION = CARDS_DIR / "saytap_sample" / "utokyo_saytap_converted_externally_to_rlds" / "0.1.0"
 
