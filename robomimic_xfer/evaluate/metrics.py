@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..retarget.quality import foot_slide_speed
+from ..robots.fall import fallen, first_fall
 from ..sim.pca import MotionPCA, motion_features
 from ..sim.reference import Reference
 from ..sim.rewards import orientation_error
@@ -101,20 +102,6 @@ def joint_limit_violation_fraction(joint_pos: np.ndarray, lower: np.ndarray, upp
     return float(((joint_pos < lower) | (joint_pos > upper)).any(axis=-1).mean())
 
 
-def tilt(quat: np.ndarray) -> np.ndarray:
-    """Angle (rad) between the base's up axis and the world's, of (..., 4) w x y z quaternions."""
-    w, x, y, z = np.moveaxis(quat, -1, 0)
-    up_z = (w * w - x * x - y * y + z * z) / np.sum(quat * quat, axis=-1)  # R[2, 2]: z of the base's z axis
-    return np.arccos(np.clip(up_z, -1.0, 1.0))
-
-
-def fall_frames(base_height: np.ndarray, base_tilt: np.ndarray, height_threshold: float, tilt_threshold: float) -> np.ndarray:
-    """(R,) index of each rollout's first fallen frame (base below the height or tilted past the angle), or T."""
-    fallen = (base_height < height_threshold) | (base_tilt > tilt_threshold)
-    frames = fallen.shape[1]
-    return np.where(fallen.any(axis=1), fallen.argmax(axis=1), frames)
-
-
 def mechanical_energy(torque: np.ndarray, joint_vel: np.ndarray, dt: float) -> np.ndarray:
     """(R,) J: the integral of sum_j |tau_j qdot_j| over time, positive and negative work both counted."""
     return np.abs(torque * joint_vel).sum(axis=(1, 2)) * dt
@@ -146,8 +133,8 @@ def compute_metrics(rollouts: Rollouts, reference: Reference, morphology, pca: M
     lower = np.array([joint.lower for joint in morphology.joints])
     upper = np.array([joint.upper for joint in morphology.joints])
     torque_limit = np.array([joint.torque_limit for joint in morphology.joints])
-    falls = fall_frames(rollouts.base_pos[..., 2], tilt(rollouts.base_quat),
-                        protocol.fall_height_fraction * morphology.standing_base_height, protocol.fall_tilt_rad)
+    falls = first_fall(fallen(rollouts.base_pos[..., 2], rollouts.base_quat, morphology.standing_base_height,
+                              protocol.fall_height_fraction, protocol.fall_tilt_rad))
     energy = mechanical_energy(rollouts.torque, rollouts.torque_joint_vel, rollouts.physics_dt)
     distance = np.linalg.norm(rollouts.base_pos[:, -1, :2] - rollouts.base_pos[:, 0, :2], axis=-1)
     features = motion_features(rollouts.base_quat, rollouts.joint_pos, rollouts.base_vel[..., :3], rollouts.base_vel[..., 3:])

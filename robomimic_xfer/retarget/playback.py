@@ -14,10 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..canonical import LEGS
+from ..robots.fall import fallen
 from ..robots.mjcf import SimModel
-
-FALL_HEIGHT_FRACTION = 0.5  # base below this fraction of the standing height: fallen
-FALL_UPRIGHT = 0.5  # body z axis's world z component below this (tilted past 60 degrees): fallen
 
 
 @dataclass(frozen=True)
@@ -35,9 +33,7 @@ class Playback:
 
     @property
     def fell(self) -> bool:
-        upright = 1 - 2 * (self.base_quat[:, 1] ** 2 + self.base_quat[:, 2] ** 2)
-        low = self.base_pos[:, 2] < FALL_HEIGHT_FRACTION * self.standing_height
-        return bool((low | (upright < FALL_UPRIGHT)).any())
+        return bool(fallen(self.base_pos[:, 2], self.base_quat, self.standing_height).any())
 
 
 def play_open_loop(sim: SimModel, joint_pos: np.ndarray, joint_vel: np.ndarray, fps: float, hold_s: float = 2.0) -> Playback:

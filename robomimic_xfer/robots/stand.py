@@ -6,9 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fall import fallen
 from .mjcf import SimModel
-
-FALL_FRACTION = 0.5  # below this fraction of the standing height, the robot has fallen
 
 
 @dataclass(frozen=True)
@@ -50,5 +49,5 @@ def stand(sim: SimModel, seconds: float = 2.0) -> StandReport:
         min_height=float(heights.min()),
         nonfoot_contact_fraction=float(nonfoot.mean()),
         feet_down_fraction=float(all_feet[-tail:].mean()),
-        fell=bool(heights.min() < FALL_FRACTION * nominal),
+        fell=bool(fallen(heights, None, nominal).any()),
     )

@@ -7,6 +7,7 @@ import pytest
 
 from robomimic_xfer.evaluate import metrics
 from robomimic_xfer.evaluate.dtw import dtw_distance
+from robomimic_xfer.robots import fall
 from robomimic_xfer.sim.pca import MotionPCA
 
 
@@ -50,15 +51,18 @@ def test_joint_limit_violations_count_frames_with_any_joint_out():
 def test_tilt_of_a_roll_rotation():
     roll = 0.7
     quat = np.array([np.cos(roll / 2), np.sin(roll / 2), 0.0, 0.0])
-    assert metrics.tilt(quat) == pytest.approx(roll)
-    assert metrics.tilt(np.array([np.cos(0.5), 0.0, 0.0, np.sin(0.5)])) == pytest.approx(0.0, abs=1e-7)  # yaw is no tilt
+    assert fall.tilt(quat) == pytest.approx(roll)
+    assert fall.tilt(np.array([np.cos(0.5), 0.0, 0.0, np.sin(0.5)])) == pytest.approx(0.0, abs=1e-7)  # yaw is no tilt
 
 
-def test_fall_frames_by_height_or_tilt():
+def test_a_fall_is_a_low_base_or_a_tilt_and_the_first_one_is_found():
     height = np.array([[0.3, 0.3, 0.1, 0.3], [0.3, 0.3, 0.3, 0.3], [0.3, 0.3, 0.3, 0.3]])
-    tilts = np.zeros((3, 4))
-    tilts[2, 1] = 1.2
-    assert metrics.fall_frames(height, tilts, 0.15, 1.0).tolist() == [2, 4, 1]
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (3, 4, 1))
+    quat[2, 1] = [np.cos(0.6), np.sin(0.6), 0.0, 0.0]  # rolled 1.2 rad
+    fell = fall.fallen(height, quat, standing_height=0.3, height_fraction=0.5, tilt_rad=1.0)
+    assert fall.first_fall(fell).tolist() == [2, 4, 1]
+    assert fall.fallen(height, None, 0.3)[2].tolist() == [False] * 4  # height alone: the tilt is not checked
+    assert fall.fallen(np.array([0.149, 0.151]), None, 0.3).tolist() == [True, False]
 
 
 def test_mechanical_energy_counts_negative_work_too():
