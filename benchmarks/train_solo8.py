@@ -45,14 +45,14 @@ def main() -> None:
     (motion,) = retarget_many(store, "solo8", args.method, [raw[raw["label"] == args.motion]["motion_id"].iloc[0]])
     task, budget_s = with_budget(load_task(args.task), None, args.minutes)
     protocol = load_protocol()
-    rows = {"open loop": evaluate_open_loop(store, "solo8", motion.motion_id, protocol, task)["metrics"]}
+    rows = {"open loop": evaluate_open_loop(store, "solo8", motion.motion_id, protocol, task).metrics}
     snapshots = tuple(minutes for minutes in args.snapshots if minutes <= args.minutes)
     shutil.rmtree(args.out, ignore_errors=True)
     train(TrainRequest("solo8", motion.motion_id, task, args.out, budget_s=budget_s, record=False, snapshot_minutes=snapshots), store)
     for minutes in snapshots:
         policy = load_torchscript(RunDir(args.out).snapshot_path(minutes))
         result, _ = evaluation_with_rollouts(store, "solo8", motion.motion_id, protocol, task, policy, args.out)
-        rows[f"trained {minutes:g} min"] = result["metrics"]
+        rows[f"trained {minutes:g} min"] = result.metrics
     lines = RunDir(args.out).metrics()
     result = {"motion_id": motion.motion_id, "task": args.task or "faithful", "machine": platform.platform(),
               "iterations": len(lines), "env_steps": lines[-1]["env_steps"], "train_wall_s": lines[-1]["elapsed_s"], "rows": rows}

@@ -277,7 +277,7 @@ def eval_(
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Score a trained run, or the open-loop baseline, on its reference under the fixed protocol; write a JSON result."""
-    from .evaluate import evaluate_open_loop, evaluate_run, load_protocol, write_result
+    from .evaluate import evaluate_open_loop, evaluate_run, load_protocol
     from .evaluate.report import metrics_table, open_loop_warning
 
     _check_output_file(output, "--out")
@@ -302,7 +302,7 @@ def eval_(
         with err.status(f"evaluating {run_dir} ({settings.rollouts} rollouts)"):
             result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts)
         output = output or run_dir / "eval.json"
-    write_result(result, output)
+    result.write(output)
     out.print(metrics_table(result))
     warning = open_loop_warning(result)
     if warning:
@@ -359,15 +359,15 @@ def bench(
             bar.update(job, total=total, completed=done)
             err.print(f"{loaded.name}: {total} cells, {done} already done, running {total - done}", highlight=False)
 
-        def finished(cell: dict, result: dict) -> None:
+        def finished(cell, result) -> None:
             bar.advance(job)
-            metrics = result["metrics"]
-            err.print(f"done {cell['key']}: non-foot {100 * metrics['nonfoot_contact_fraction']:.1f} %, contact match "
+            metrics = result.metrics
+            err.print(f"done {cell.key}: non-foot {100 * metrics['nonfoot_contact_fraction']:.1f} %, contact match "
                       f"{100 * metrics['contact_match']:.1f} %, joint RMSE {metrics['joint_rmse_rad']:.3f} rad", highlight=False)
 
-        def failed(cell: dict, exc: BaseException) -> None:
+        def failed(cell, exc: BaseException) -> None:
             bar.advance(job)
-            err.print(f"[red]failed[/red] {cell['key']}: {exc}", highlight=False, soft_wrap=True)
+            err.print(f"[red]failed[/red] {cell.key}: {exc}", highlight=False, soft_wrap=True)
 
         run_suite(loaded, folder, jobs, executor, address, BenchProgress(planned, finished, failed))
     out.print(f"wrote {loaded.markdown_path} and {loaded.json_path}", highlight=False, soft_wrap=True)

@@ -8,21 +8,22 @@ file system all of them see.
 from __future__ import annotations
 
 import multiprocessing
-from dataclasses import dataclass
 import os
 import threading
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 from typing import Callable
 
 from ..errors import XferError
-from .cell import run_cell
+from ..evaluate.result import EvalResult
+from .cell import CellJob, run_cell
 
-OnResult = Callable[[dict, dict], None]
-OnError = Callable[[dict, BaseException], None]
+OnResult = Callable[[CellJob, EvalResult], None]
+OnError = Callable[[CellJob, BaseException], None]
 
 
-def run_local(jobs: list[dict], workers: int, on_result: OnResult, on_error: OnError) -> None:
+def run_local(jobs: list[CellJob], workers: int, on_result: OnResult, on_error: OnError) -> None:
     """``workers`` processes (spawned, so each has its own MuJoCo and torch threads); one worker runs in-process."""
     if workers == 1:
         for job in jobs:
@@ -61,7 +62,7 @@ def die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
-def run_ray(jobs: list[dict], address: str | None, on_result: OnResult, on_error: OnError, local_cpus: int) -> None:
+def run_ray(jobs: list[CellJob], address: str | None, on_result: OnResult, on_error: OnError, local_cpus: int) -> None:
     """Each cell a Ray task asking for as many CPUs as it runs threads; ``address`` None starts a local Ray."""
     try:
         import ray
@@ -73,7 +74,7 @@ def run_ray(jobs: list[dict], address: str | None, on_result: OnResult, on_error
         ray.init(include_dashboard=False, log_to_driver=False, **options)
     try:
         remote = ray.remote(run_cell)
-        pending = {remote.options(num_cpus=job["threads"]).remote(job): job for job in jobs}
+        pending = {remote.options(num_cpus=job.threads).remote(job): job for job in jobs}
         while pending:
             (ready,), _ = ray.wait(list(pending), num_returns=1)
             job = pending.pop(ready)
@@ -92,7 +93,7 @@ class Executor:
 
     name: str
     summary: str  # one line for help texts
-    run: Callable[[list[dict], int, int, "str | None", OnResult, OnError], None]
+    run: Callable[[list[CellJob], int, int, "str | None", OnResult, OnError], None]
 
 
 EXECUTORS = {executor.name: executor for executor in (

@@ -10,6 +10,7 @@ import numpy as np
 from .. import __version__
 from ..evaluate.metrics import METRIC_BY_KEY
 from ..evaluate.report import format_metric
+from ..evaluate.result import EvalResult
 from ..atomic import write_text_atomic
 from .suite import LoadedSuite, cells
 
@@ -44,9 +45,9 @@ COLUMNS = (
 )
 
 
-def leaderboard_document(loaded: LoadedSuite, results: list[dict]) -> dict:
+def leaderboard_document(loaded: LoadedSuite, results: list[EvalResult]) -> dict:
     """The suite's results in grid order: per cell what ran, its metrics and its training record."""
-    by_key = {result["cell"]["key"]: result for result in results}
+    by_key = {result.cell.key: result for result in results}
     order = [cell.key for cell in cells(loaded.suite)]
     missing = [key for key in order if key not in by_key]
     if missing:
@@ -58,19 +59,20 @@ def leaderboard_document(loaded: LoadedSuite, results: list[dict]) -> dict:
         "suite_digest": loaded.digest,
         "toolkit_version": __version__,
         "budget": loaded.suite.budget.model_dump(),
-        "protocol": {key: value for key, value in first["protocol"].items() if key != "threads"},
+        "protocol": first.protocol.model_dump(exclude={"threads"}),
         "versions": installed_versions(),
         "cells": [_cell_entry(by_key[key]) for key in order],
     }
 
 
-def _cell_entry(result: dict) -> dict:
-    cell = result["cell"]
+def _cell_entry(result: EvalResult) -> dict:
+    cell = result.cell
     return {
-        "key": cell["key"], "robot": result["robot"], "motion": cell["motion"], "motion_id": result["motion_id"],
-        "method": cell["method"]["name"], "retarget": cell["method"]["retarget"], "policy": cell["method"]["policy"],
-        "pca": cell["method"]["pca"], "seed": cell["seed"], "metrics": result["metrics"], "training": result["training"],
-        "replay": result.get("replay"), "worse_than_open_loop": result.get("worse_than_open_loop"),
+        "key": cell.key, "robot": result.robot, "motion": cell.motion, "motion_id": result.motion_id,
+        "method": cell.method["name"], "retarget": cell.method["retarget"], "policy": cell.method["policy"],
+        "pca": cell.method["pca"], "seed": cell.seed, "metrics": result.metrics,
+        "training": None if result.training is None else result.training.model_dump(), "replay": result.replay,
+        "worse_than_open_loop": result.worse_than_open_loop,
     }
 
 

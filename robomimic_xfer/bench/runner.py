@@ -18,7 +18,8 @@ from ..loaders.ingest import ingest
 from ..retarget.pipeline import retarget_many
 from ..store import MotionStore
 from ..yaml_config import ConfigError
-from .cell import cell_job, finished_result
+from ..evaluate.result import EvalResult
+from .cell import CellJob, cell_job, finished_result
 from .executors import executor_named
 from .leaderboard import leaderboard_document, write_tables
 from .suite import LoadedSuite, cells
@@ -29,8 +30,8 @@ class BenchProgress:
     """Callbacks of a bench run: ``planned(total, done)``, then ``finished(job, result)`` or ``failed(job, exc)``."""
 
     planned: Callable[[int, int], None] = lambda total, done: None
-    finished: Callable[[dict, dict], None] = lambda job, result: None
-    failed: Callable[[dict, BaseException], None] = lambda job, exc: None
+    finished: Callable[[CellJob, EvalResult], None] = lambda job, result: None
+    failed: Callable[[CellJob, BaseException], None] = lambda job, exc: None
 
 
 def prepare_references(loaded: LoadedSuite, store: MotionStore) -> dict[tuple[str, str, str], str]:
@@ -65,17 +66,17 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
     references = prepare_references(loaded, store)
     jobs = [cell_job(loaded, cell, references[(cell.robot, cell.method.retarget, cell.motion)], store.root, out, threads)
             for cell in cells(loaded.suite)]
-    results = {job["key"]: finished_result(job) for job in jobs}
-    todo = [job for job in jobs if results[job["key"]] is None]
+    results = {job.key: finished_result(job) for job in jobs}
+    todo = [job for job in jobs if results[job.key] is None]
     progress.planned(len(jobs), len(jobs) - len(todo))
     errors: list[str] = []
 
-    def finished(job: dict, result: dict) -> None:
-        results[job["key"]] = result
+    def finished(job: CellJob, result: EvalResult) -> None:
+        results[job.key] = result
         progress.finished(job, result)
 
-    def failed(job: dict, exc: BaseException) -> None:
-        errors.append(f"{job['key']}: {exc}")
+    def failed(job: CellJob, exc: BaseException) -> None:
+        errors.append(f"{job.key}: {exc}")
         progress.failed(job, exc)
 
     executor_named(executor).run(todo, workers, threads, address, finished, failed)

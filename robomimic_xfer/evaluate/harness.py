@@ -1,7 +1,7 @@
 """The evaluation harness: score a trained run, or the open-loop baseline, on its reference under the protocol.
 
-Each evaluation gives one JSON-ready result: toolkit version, what was evaluated, the protocol and task, the
-metrics (``metrics.py``) and, for a trained run, how long it trained, on how many steps, on which machine.
+Each evaluation gives one ``EvalResult`` (``result.py``): toolkit version, what was evaluated, the protocol and task,
+the metrics (``metrics.py``) and, for a trained run, how long it trained, on how many steps, on which machine.
 """
 
 from __future__ import annotations
@@ -19,15 +19,12 @@ from ..sim.pca import MotionPCA
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
-from ..atomic import write_text_atomic
 from .metrics import TRACKING, compute_metrics, worse_than
 from .policies import load_run_policy
 from .protocol import EvalProtocol
 from .rollout_export import export_rollouts
 from .recording import Policy, Rollouts, record_rollouts
-
-RESULT_SCHEMA_VERSION = 1
-
+from .result import EvalResult, TrainingSummary
 
 @dataclass(frozen=True)
 class RunSubject:
@@ -42,7 +39,7 @@ class RunSubject:
 
 
 def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None,
-                       rollouts_out: Path | None = None) -> dict:
+                       rollouts_out: Path | None = None) -> EvalResult:
     """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction).
     ``rollouts_out``: also write the rollouts there as a LeRobot dataset."""
     result, rollouts = evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task())
@@ -52,7 +49,7 @@ def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol:
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
-                 rollouts_out: Path | None = None) -> dict:
+                 rollouts_out: Path | None = None) -> EvalResult:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
     the motion it was trained on, against the open-loop baseline of the same reference: ``open_loop`` holds the
     baseline's tracking metrics and ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks
@@ -62,7 +59,7 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, poli
                                                 run_dir, against_open_loop=True)
     if rollouts_out is not None:
         export_rollouts(rollouts, store.load(subject.motion_id), protocol, rollouts_out)
-    return result | {"policy_format": policy_format, "training": training_summary(run_dir, subject.config)}
+    return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 
 def run_subject(run_dir: Path, policy_format: str = "torchscript") -> RunSubject:
@@ -73,23 +70,23 @@ def run_subject(run_dir: Path, policy_format: str = "torchscript") -> RunSubject
     return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), policy)
 
 
-def training_summary(run_dir: Path, config: dict) -> dict:
+def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
     """Wall-clock training time (all sessions of a resumed run), iterations, environment steps, machine."""
     run = RunDir(run_dir)
     lines = run.metrics()
     if not lines:
         raise XferError(f"{run.metrics_path}: no training iterations recorded")
-    return {
-        "wall_s": float(sum(line["collect_s"] + line["learn_s"] for line in lines)),
-        "iterations": int(lines[-1]["iteration"]) + 1,
-        "env_steps": int(lines[-1]["env_steps"]),
-        "machine": config.get("machine", {}),
-    }
+    return TrainingSummary(
+        wall_s=float(sum(line["collect_s"] + line["learn_s"] for line in lines)),
+        iterations=int(lines[-1]["iteration"]) + 1,
+        env_steps=int(lines[-1]["env_steps"]),
+        machine=config.get("machine", {}),
+    )
 
 
 def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
                              policy: Policy | None = None, run_dir: Path | None = None,
-                             against_open_loop: bool = False) -> tuple[dict, Rollouts]:
+                             against_open_loop: bool = False) -> tuple[EvalResult, Rollouts]:
     """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``;
     ``against_open_loop`` also plays the open-loop baseline on the same model and reference and adds ``open_loop``
     (its tracking metrics) and ``worse_than_open_loop``."""
@@ -102,25 +99,14 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
         pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints), "store"
     rollouts = record_rollouts(sim, reference, task, protocol, policy)
     metrics = compute_metrics(rollouts, reference, sim.morphology, pca, protocol)
-    result = {
-        "schema_version": RESULT_SCHEMA_VERSION,
-        "toolkit_version": __version__,
-        "subject": "open-loop" if policy is None else "policy",
-        "robot": sim.morphology.robot,
-        "motion_id": motion_id,
-        "run_dir": None if run_dir is None else str(run_dir),
-        "protocol": protocol.model_dump(),
-        "task": task.model_dump(),
-        "pca_source": pca_source,
-        "evaluated_on": {"platform": platform.platform(), "processor": platform.machine()},
-        "metrics": metrics,
-        "training": None,
-    }
+    comparison = {}
     if against_open_loop:
         baseline = compute_metrics(record_rollouts(sim, reference, task, protocol), reference, sim.morphology, pca, protocol)
-        result |= {"open_loop": {key: baseline[key] for key in TRACKING}, "worse_than_open_loop": worse_than(metrics, baseline)}
+        comparison = {"open_loop": {key: baseline[key] for key in TRACKING}, "worse_than_open_loop": worse_than(metrics, baseline)}
+    result = EvalResult(
+        toolkit_version=__version__, subject="open-loop" if policy is None else "policy", robot=sim.morphology.robot,
+        motion_id=motion_id, run_dir=None if run_dir is None else str(run_dir), protocol=protocol, task=task,
+        pca_source=pca_source, evaluated_on={"platform": platform.platform(), "processor": platform.machine()},
+        metrics=metrics, **comparison,
+    )
     return result, rollouts
-
-
-def write_result(result: dict, path: Path) -> None:
-    write_text_atomic(json.dumps(result, indent=2, allow_nan=False) + "\n", path)

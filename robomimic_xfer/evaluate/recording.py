@@ -72,16 +72,16 @@ def _record_group(sim: SimModel, reference: Reference, task: TaskConfig, protoco
         for _ in range(env.max_episode_length):
             actions = np.zeros((copies, env.num_actions)) if policy is None else np.asarray(policy(env.observations()[0]))
             reward, _, _, info = env.step(actions)
-            qpos = info["state"][:, env.batch.qpos]
+            qpos = info.state[:, env.batch.qpos]
             for key, value in (
-                ("joint_pos", qpos[:, sim.qpos_index]), ("joint_vel", info["state"][:, env.batch.qvel][:, sim.dof_index]),
-                ("joint_target", info["joint_target"]), ("base_pos", qpos[:, :3]), ("base_quat", qpos[:, 3:7]),
-                ("base_vel", info["base_velocity"]), ("contacts", info["contacts"]), ("nonfoot", info["nonfoot"]),
-                ("feet_pos", info["feet_pos"]), ("torque", info["torque"]), ("torque_joint_vel", info["substep_joint_vel"]),
-                ("states", info["state"]),
+                ("joint_pos", qpos[:, sim.qpos_index]), ("joint_vel", info.state[:, env.batch.qvel][:, sim.dof_index]),
+                ("joint_target", info.joint_target), ("base_pos", qpos[:, :3]), ("base_quat", qpos[:, 3:7]),
+                ("base_vel", info.base_velocity), ("contacts", info.contacts), ("nonfoot", info.nonfoot),
+                ("feet_pos", info.feet_pos), ("torque", info.torque), ("torque_joint_vel", info.substep_joint_vel),
+                ("states", info.state),
             ):
                 steps.setdefault(key, []).append(value)
-            for name, value in {"reward": reward, **info["terms"]}.items():
+            for name, value in {"reward": reward, **info.terms}.items():
                 rewards.setdefault(name, []).append(value)
     finally:
         env.batch.close()

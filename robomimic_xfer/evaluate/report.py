@@ -5,6 +5,7 @@ from __future__ import annotations
 from rich.table import Table
 
 from .metrics import METRIC_BY_KEY, METRICS
+from .result import EvalResult
 
 
 def format_metric(key: str, value) -> str:
@@ -19,27 +20,24 @@ def format_metric(key: str, value) -> str:
     return f"{value:.{metric.digits}f}"
 
 
-def metrics_table(result: dict) -> Table:
+def metrics_table(result: EvalResult) -> Table:
     """One evaluation: every metric with its unit."""
-    subject = result["run_dir"] or "open-loop baseline"
-    table = Table(title=f"{result['robot']} on {result['motion_id']}: {subject}, {len(result['protocol']['seeds']) * len(result['protocol']['gain_scales'])} rollouts")
+    subject = result.run_dir or "open-loop baseline"
+    table = Table(title=f"{result.robot} on {result.motion_id}: {subject}, {result.rollouts} rollouts")
     for column in ("metric", "value", "unit"):
         table.add_column(column)
     for metric in METRICS:
-        table.add_row(metric.key, format_metric(metric.key, result["metrics"].get(metric.key)), metric.unit)
-    if result.get("training"):
-        training = result["training"]
-        table.add_row("training time", f"{training['wall_s'] / 60:.1f}", "min")
-        table.add_row("training steps", f"{training['env_steps']:,}", "policy steps")
+        table.add_row(metric.key, format_metric(metric.key, result.metrics.get(metric.key)), metric.unit)
+    if result.training is not None:
+        table.add_row("training time", f"{result.training.wall_s / 60:.1f}", "min")
+        table.add_row("training steps", f"{result.training.env_steps:,}", "policy steps")
     return table
 
 
-def open_loop_warning(result: dict) -> str | None:
+def open_loop_warning(result: EvalResult) -> str | None:
     """A line saying on which tracking metrics a trained result is worse than its open-loop baseline, or None."""
-    worse = result.get("worse_than_open_loop")
-    if not worse:
+    if not result.worse_than_open_loop:
         return None
-    baseline = result["open_loop"]
-    parts = [f"{METRIC_BY_KEY[key].label} {format_metric(key, result['metrics'][key])} against {format_metric(key, baseline[key])}"
-             for key in worse]
+    parts = [f"{METRIC_BY_KEY[key].label} {format_metric(key, result.metrics[key])} against {format_metric(key, result.open_loop[key])}"
+             for key in result.worse_than_open_loop]
     return "tracks worse than open loop on the same reference: " + ", ".join(parts)

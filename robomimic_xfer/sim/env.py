@@ -12,6 +12,8 @@ joint error), each logged by cause; ended copies restart by themselves.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..canonical import LEGS
@@ -24,6 +26,26 @@ from .task import TaskConfig
 
 TERMINATIONS = ("nonfoot_contact", "orientation", "joints")  # the causes an episode can end on, as logged
 RESET_FOOT_MARGIN_M = 0.002  # a reference-state start puts the lowest foot this far above the floor
+
+
+@dataclass(frozen=True)
+class StepInfo:
+    """What one policy step did, per copy (leading dimension: envs), before any copy was reset."""
+
+    terms: dict[str, np.ndarray]  # reward term -> (envs,)
+    joint_error: np.ndarray  # (envs,) rad, RMS over joints against the reference
+    terminations: dict[str, np.ndarray]  # cause (``TERMINATIONS``) -> (envs,) bool
+    contact_match: np.ndarray  # (envs,) bool: all four feet as the reference has them
+    nonfoot: np.ndarray  # (envs,) bool: a non-foot part on the floor
+    base_velocity: np.ndarray  # (envs, 6): linear (base frame, m/s) and angular (rad/s)
+    state: np.ndarray  # (envs, nstate) full physics state
+    contacts: np.ndarray  # (envs, 4) bool, feet on the floor
+    feet_pos: np.ndarray  # (envs, 4, 3) world positions of the foot frames
+    frame: np.ndarray  # (envs,) the reference frame each copy tracked
+    episode_steps: np.ndarray  # (envs,) policy steps of each copy's episode so far
+    joint_target: np.ndarray  # (envs, dof) rad, this step's PD targets
+    torque: np.ndarray  # (envs, substeps, dof) N m, applied
+    substep_joint_vel: np.ndarray  # (envs, substeps, dof) rad/s, the joint velocities the torques act at
 
 
 class ImitationEnv:
@@ -144,7 +166,7 @@ class ImitationEnv:
             velocity_target += control.velocity_scale * np.tanh(actions[:, self.dof :])
         return joint_target, velocity_target
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepInfo]:
         """Advance every copy one policy step; returns (rewards, terminated, time_outs, info)."""
         sim, ref = self.sim, self.reference
         joint_target, velocity_target = self.targets(actions)
@@ -184,22 +206,12 @@ class ImitationEnv:
         terminated = np.logical_or.reduce(list(causes.values()))
         self.index = self.index + 1
         time_outs = (self.index >= self.max_episode_length) & ~terminated
-        info = {
-            "terms": terms,
-            "joint_error": joints_rms,
-            "terminations": causes,  # cause -> (envs,) bool
-            "contact_match": np.all(self.contacts == ref.contacts[frame], axis=1),
-            "nonfoot": nonfoot > 0,
-            "base_velocity": base_velocity,
-            "state": self.states.copy(),  # (envs, nstate) full physics state, before any reset
-            "contacts": self.contacts.copy(),  # (envs, 4) feet on the floor
-            "feet_pos": feet,  # (envs, 4, 3) world positions of the foot frames
-            "frame": frame,
-            "episode_steps": frame - self.start + 1,  # (envs,) policy steps of each copy's episode so far
-            "joint_target": joint_target,  # (envs, dof) rad, this step's PD targets
-            "torque": torque,  # (envs, substeps, dof) N m
-            "substep_joint_vel": qd_before,  # (envs, substeps, dof) rad/s, the joint velocities the torques act at
-        }
+        info = StepInfo(
+            terms=terms, joint_error=joints_rms, terminations=causes, contact_match=np.all(self.contacts == ref.contacts[frame], axis=1),
+            nonfoot=nonfoot > 0, base_velocity=base_velocity, state=self.states.copy(), contacts=self.contacts.copy(),
+            feet_pos=feet, frame=frame, episode_steps=frame - self.start + 1, joint_target=joint_target, torque=torque,
+            substep_joint_vel=qd_before,
+        )
         self.previous_action = correction
         self.first[:] = False
         done = terminated | time_outs

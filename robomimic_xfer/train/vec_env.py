@@ -33,17 +33,17 @@ class RslImitationEnv(VecEnv):
     def step(self, actions: torch.Tensor):
         rewards, terminated, time_outs, info = self.env.step(actions.detach().cpu().numpy().astype(np.float64))
         self.episode_length_buf = torch.as_tensor(self.env.index, dtype=torch.long)
-        log = {f"reward/{name}": float(value.mean()) for name, value in info["terms"].items()}
+        log = {f"reward/{name}": float(value.mean()) for name, value in info.terms.items()}
         log |= {
-            "track/joint_rmse_rad": float(info["joint_error"].mean()),
-            "track/contact_match": float(info["contact_match"].mean()),
-            "track/nonfoot_contact": float(info["nonfoot"].mean()),
-            "track/forward_mps": float(info["base_velocity"][:, 0].mean()),
+            "track/joint_rmse_rad": float(info.joint_error.mean()),
+            "track/contact_match": float(info.contact_match.mean()),
+            "track/nonfoot_contact": float(info.nonfoot.mean()),
+            "track/forward_mps": float(info.base_velocity[:, 0].mean()),
         }
-        log |= {f"termination/{cause}": float(value.mean()) for cause, value in info["terminations"].items()}
+        log |= {f"termination/{cause}": float(value.mean()) for cause, value in info.terminations.items()}
         ended = terminated | time_outs
         if ended.any():
-            log["episode/length_s"] = float(info["episode_steps"][ended].mean() / self.env.reference.fps)
+            log["episode/length_s"] = float(info.episode_steps[ended].mean() / self.env.reference.fps)
         for key, value in log.items():
             self.stats.setdefault(key, []).append(value)
         dones = torch.as_tensor(ended)

@@ -114,7 +114,7 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, lanes: l
         _log_follow(rec, times, [recorded.base_pos, reference.base_pos, *(rollouts.base_pos[0] for _, rollouts in played)],
                     -spacing * (len(lanes) - 1) / 2)
         title = f"{target.robot} on {motion_id} (1 rollout each, nominal gains; `xfer eval` for the protocol)"
-        log_metrics_document(rec, title, {lane.name: result["metrics"] for lane, (result, _) in zip(lanes, played)})
+        log_metrics_document(rec, title, {lane.name: result.metrics for lane, (result, _) in zip(lanes, played)})
         if single and lanes[0].subject is not None:
             for line in RunDir(lanes[0].subject.run_dir).metrics():
                 log_training_line(rec, line)

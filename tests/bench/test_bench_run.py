@@ -23,7 +23,7 @@ from tests.bench.conftest import write_suite
 def counting_progress() -> tuple[BenchProgress, dict]:
     seen = {"planned": None, "finished": []}
     progress = BenchProgress(planned=lambda total, done: seen.update(planned=(total, done)),
-                             finished=lambda job, result: seen["finished"].append(job["key"]))
+                             finished=lambda job, result: seen["finished"].append(job.key))
     return progress, seen
 
 

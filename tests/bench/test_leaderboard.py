@@ -13,30 +13,42 @@ from robomimic_xfer.bench.leaderboard import (
 from robomimic_xfer.bench.suite import cells
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
+from robomimic_xfer.evaluate.result import EvalResult
+from robomimic_xfer.sim.task import load_task
 
 from tests.bench.conftest import write_suite
 
 
 def fake_results(loaded, nonfoot: dict[str, float]) -> list[dict]:
-    """One result per cell; every metric 0.5 except non-foot contact, set per method name."""
+    """One result per cell, as the JSON of ``EvalResult`` (tests edit them, then ``typed`` reads them); every metric
+    0.5 except non-foot contact, set per method name."""
     results = []
     for cell in cells(loaded.suite):
         metrics = {metric.key: 0.5 for metric in METRICS} | {"nonfoot_contact_fraction": nonfoot[cell.method.name]}
         training = None if cell.method.policy == "open-loop" else {"wall_s": 120.0, "iterations": 10, "env_steps": 7680,
                                                                    "machine": {"platform": "Linux", "processor": "x86_64", "threads": 1}}
         results.append({
+            "toolkit_version": "0.1.0", "subject": "open-loop" if training is None else "policy", "run_dir": None,
             "robot": cell.robot, "motion_id": f"id-{cell.method.retarget}", "metrics": metrics, "training": training,
-            "protocol": {"seeds": [0], "gain_scales": [1.0], "joint_noise_rad": 0.02, "threads": 1},
-            "cell": {"key": cell.key, "motion": cell.motion, "method": cell.method.model_dump(), "seed": cell.seed},
+            "protocol": {"seeds": [0], "gain_scales": [1.0], "joint_noise_rad": 0.02, "fall_height_fraction": 0.5,
+                         "fall_tilt_rad": 1.0, "threads": 1},
+            "task": TASK, "pca_source": "store", "evaluated_on": {},
+            "cell": {"suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion,
+                     "method": cell.method.model_dump(), "seed": cell.seed, "digest": "0" * 16},
         })
     return results
 
 
+def typed(results: list[dict]) -> list[EvalResult]:
+    return [EvalResult.model_validate(result) for result in results]
+
+
+TASK = load_task().model_dump()
 NONFOOT = {"open loop (mask)": 0.2, "open loop (ik)": 0.18, "PPO (mask)": 0.0, "PPO + PCA (mask)": 0.004}
 
 
 def test_table_rows_are_methods_and_the_best_is_bold(tiny_suite):
-    document = leaderboard_document(tiny_suite, list(reversed(fake_results(tiny_suite, NONFOOT))))
+    document = leaderboard_document(tiny_suite, typed(list(reversed(fake_results(tiny_suite, NONFOOT)))))
     assert [entry["method"] for entry in document["cells"]] == list(NONFOOT)  # grid order, whatever came first
     markdown = render_markdown(document)
     rows = {line.split(" | ")[0].lstrip("| "): line for line in markdown.splitlines() if line.startswith("| ") and "---" not in line}
@@ -55,7 +67,7 @@ def test_several_motions_get_a_mean_table(tmp_path):
     for result in results:
         if result["cell"]["motion"] == "bound forward slowly":
             result["metrics"]["nonfoot_contact_fraction"] += 0.1
-    markdown = render_markdown(leaderboard_document(loaded, results))
+    markdown = render_markdown(leaderboard_document(loaded, typed(results)))
     assert "Mean over the 2 motions." in markdown and "### bound forward slowly" in markdown
     mean_table = markdown.split("Mean over the 2 motions.")[1].split("###")[0]
     assert "| open loop (mask) | 25.0 |" in mean_table  # (20 + 30) / 2
@@ -63,13 +75,13 @@ def test_several_motions_get_a_mean_table(tmp_path):
 
 def test_missing_cells_are_refused(tiny_suite):
     with pytest.raises(ValueError, match="no result for cells solo8/trot-forward-slowly/ppo-mask-seed0"):
-        leaderboard_document(tiny_suite, [r for r in fake_results(tiny_suite, NONFOOT) if r["cell"]["method"]["name"] != "PPO (mask)"])
+        leaderboard_document(tiny_suite, typed([r for r in fake_results(tiny_suite, NONFOOT) if r["cell"]["method"]["name"] != "PPO (mask)"]))
 
 
 def test_check_catches_a_stale_table_and_a_changed_suite(tmp_path):
     loaded = write_suite(tmp_path)
     assert "missing" in check_tables(loaded)[0]
-    write_tables(loaded, leaderboard_document(loaded, fake_results(loaded, NONFOOT)))
+    write_tables(loaded, leaderboard_document(loaded, typed(fake_results(loaded, NONFOOT))))
     assert check_tables(loaded) == []
     runner = CliRunner()
     assert runner.invoke(app, ["bench", str(loaded.path), "--check"]).exit_code == 0
@@ -103,7 +115,7 @@ def test_rows_worse_than_open_loop_are_marked_and_flagged_replays_named(tiny_sui
             result["worse_than_open_loop"] = []
         result["replay"] = {"recorded_forward_mps": 0.34, "simulated_forward_mps": 0.27, "forward_correlation": -0.51,
                             "flags": ["velocity_mismatch"]}
-    markdown = render_markdown(leaderboard_document(tiny_suite, results))
+    markdown = render_markdown(leaderboard_document(tiny_suite, typed(results)))
     rows = [line for line in markdown.splitlines() if line.startswith("| ")]
     assert any(row.startswith(f"| PPO (mask) {WORSE_MARK} |") for row in rows)
     assert any(row.startswith("| PPO + PCA (mask) |") for row in rows)  # tracks at least as well: unmarked
@@ -117,7 +129,7 @@ def test_rows_off_the_leg_scaled_speed_are_marked(tiny_suite):
         result["metrics"]["forward_mps"] = 0.3 if result["cell"]["method"]["name"] == "PPO (mask)" else 0.5
         result["replay"] = {"recorded_forward_mps": 0.45, "simulated_forward_mps": 0.4, "forward_correlation": 0.9,
                             "flags": [], "scaled_forward_mps": 0.45}
-    markdown = render_markdown(leaderboard_document(tiny_suite, results))
+    markdown = render_markdown(leaderboard_document(tiny_suite, typed(results)))
     rows = [line for line in markdown.splitlines() if line.startswith("| ")]
     assert "Scaled by leg length to this robot, the recorded speed is +0.450 m/s." in markdown
     assert any(row.startswith(f"| PPO (mask) {SPEED_MARK} |") for row in rows)  # 0.3 is 33 % below 0.45
@@ -126,7 +138,7 @@ def test_rows_off_the_leg_scaled_speed_are_marked(tiny_suite):
 
 
 def test_tables_record_the_versions_they_were_written_with_and_check_names_differences(tiny_suite, monkeypatch):
-    document = leaderboard_document(tiny_suite, fake_results(tiny_suite, NONFOOT))
+    document = leaderboard_document(tiny_suite, typed(fake_results(tiny_suite, NONFOOT)))
     assert document["versions"] == installed_versions() and document["versions"]["mujoco"] != "missing"
     assert f"mujoco {document['versions']['mujoco']}" in render_markdown(document)
     assert version_differences(document) == []

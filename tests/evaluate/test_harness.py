@@ -13,6 +13,7 @@ from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
 from robomimic_xfer.evaluate.metrics import METRICS, TRACKING, worse_than
 from robomimic_xfer.evaluate.report import open_loop_warning
+from robomimic_xfer.evaluate.result import EvalResult
 from robomimic_xfer.sim.task import load_task
 from robomimic_xfer.yaml_config import ConfigError
 
@@ -24,9 +25,9 @@ def test_open_loop_baseline_is_deterministic_and_complete(solo8_motion):
     first = evaluate_open_loop(store, "solo8", motion_id, SHORT)
     second = evaluate_open_loop(store, "solo8", motion_id, SHORT)
     assert first == second
-    metrics = first["metrics"]
+    metrics = first.metrics
     assert {metric.key for metric in METRICS} <= set(metrics)
-    assert first["subject"] == "open-loop" and first["protocol"]["gain_scales"] == [1.0, 0.9]
+    assert first.subject == "open-loop" and first.protocol.gain_scales == [1.0, 0.9]
     # the mask reference on Solo8 open loop: the paper's Fig. 3 failure, knees on the floor (REFERENCE.md section 7)
     assert metrics["nonfoot_contact_fraction"] > 0.1 and metrics["nonfoot_contact_events"] >= 1
     assert 0.5 < metrics["contact_match"] < 0.95 and metrics["falls"] == 0 and metrics["completed_fraction"] == 1.0
@@ -38,19 +39,19 @@ def test_gains_change_the_result(solo8_motion):
     store, motion_id = solo8_motion
     stiff = evaluate_open_loop(store, "solo8", motion_id, load_protocol(seeds=[0], gain_scales=[1.0]))
     soft = evaluate_open_loop(store, "solo8", motion_id, load_protocol(seeds=[0], gain_scales=[0.5]))
-    assert soft["metrics"]["joint_rmse_rad"] > stiff["metrics"]["joint_rmse_rad"]
+    assert soft.metrics["joint_rmse_rad"] > stiff.metrics["joint_rmse_rad"]
 
 
 def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tiny_run, tmp_path):
     store, motion_id = solo8_motion
     run = tiny_run
     result = evaluate_run(run, store, SHORT)
-    assert result["subject"] == "policy" and result["run_dir"] == str(run)
-    assert result["training"]["iterations"] == 2 and result["training"]["env_steps"] == 2 * 8 * 4
-    assert result["training"]["wall_s"] > 0 and result["training"]["machine"]["threads"] == load_task().threads
-    baseline = evaluate_open_loop(store, "solo8", motion_id, SHORT, load_task())["metrics"]
-    assert result["open_loop"] == {key: baseline[key] for key in TRACKING}
-    assert result["worse_than_open_loop"] == worse_than(result["metrics"], baseline)
+    assert result.subject == "policy" and result.run_dir == str(run)
+    assert result.training.iterations == 2 and result.training.env_steps == 2 * 8 * 4
+    assert result.training.wall_s > 0 and result.training.machine["threads"] == load_task().threads
+    baseline = evaluate_open_loop(store, "solo8", motion_id, SHORT, load_task()).metrics
+    assert result.open_loop == {key: baseline[key] for key in TRACKING}
+    assert result.worse_than_open_loop == worse_than(result.metrics, baseline)
     protocol = tmp_path / "protocol.yaml"
     protocol.write_text("seeds: [0]\njoint_noise_rad: 0.0\ngain_scales: [1.0]\nfall_height_fraction: 0.5\nfall_tilt_rad: 1.0\n")
     runner = CliRunner()
@@ -87,7 +88,8 @@ def test_worse_than_open_loop_follows_each_metrics_direction():
     assert worse_than({"joint_rmse_rad": 0.1, "contact_match": 0.9, "dtw_joint_rad": 0.1}, baseline) == []
     assert worse_than({"joint_rmse_rad": 0.3, "contact_match": 0.6, "dtw_joint_rad": 0.1}, baseline) == ["joint_rmse_rad", "contact_match"]
     assert worse_than({"joint_rmse_rad": 0.2, "contact_match": 0.7, "dtw_joint_rad": None}, baseline) == []  # ties are not worse
-    result = {"metrics": {"joint_rmse_rad": 0.3, "contact_match": 0.6}, "open_loop": baseline, "worse_than_open_loop": ["joint_rmse_rad", "contact_match"]}
+    result = EvalResult.model_construct(metrics={"joint_rmse_rad": 0.3, "contact_match": 0.6}, open_loop=baseline,
+                                        worse_than_open_loop=["joint_rmse_rad", "contact_match"])
     assert open_loop_warning(result) == ("tracks worse than open loop on the same reference: joint RMSE 0.300 against 0.200, "
                                          "contact match 60.0 against 70.0")
-    assert open_loop_warning(result | {"worse_than_open_loop": []}) is None
+    assert open_loop_warning(result.model_copy(update={"worse_than_open_loop": []})) is None

@@ -41,9 +41,9 @@ def test_evaluating_the_onnx_file_gives_the_same_figures(solo8_motion, tiny_run)
     store, _ = solo8_motion
     from_onnx = evaluate_run(tiny_run, store, ONE, "onnx")
     from_torchscript = evaluate_run(tiny_run, store, ONE, "torchscript")
-    assert from_onnx["policy_format"] == "onnx"
-    for key, value in from_torchscript["metrics"].items():
-        assert from_onnx["metrics"][key] == pytest.approx(value, rel=1e-5, abs=1e-6), key
+    assert from_onnx.policy_format == "onnx"
+    for key, value in from_torchscript.metrics.items():
+        assert from_onnx.metrics[key] == pytest.approx(value, rel=1e-5, abs=1e-6), key
 
 
 def test_policy_formats_refuse_unknown_names_and_missing_files(tiny_run):

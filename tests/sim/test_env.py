@@ -44,7 +44,7 @@ def test_every_robot_resets_and_steps_without_nan(trot, robot):
     for _ in range(30):
         rewards, terminated, time_outs, info = env.step(rng.normal(0, 1, (4, env.num_actions)))
         assert np.isfinite(rewards).all() and np.isfinite(env.observations()[0]).all()
-        assert all(np.isfinite(term).all() and (term >= 0).all() and (term <= 1).all() for term in info["terms"].values())
+        assert all(np.isfinite(term).all() and (term >= 0).all() and (term <= 1).all() for term in info.terms.values())
     env.batch.close()
 
 
@@ -92,8 +92,8 @@ def test_terminations_and_time_outs(trot):
         _, terminated, time_outs, info = env.step(np.zeros((2, env.num_actions)))
         ended |= terminated
         assert not (terminated & time_outs).any()
-        assert not (info["nonfoot"] & ~terminated).any()  # a knee on the floor ends the episode
-        np.testing.assert_array_equal(info["terminations"]["nonfoot_contact"], info["nonfoot"])
+        assert not (info.nonfoot & ~terminated).any()  # a knee on the floor ends the episode
+        np.testing.assert_array_equal(info.terminations["nonfoot_contact"], info.nonfoot)
     assert ended.any()  # open loop, Solo8's knees touch the floor on this reference
 
 
@@ -131,7 +131,7 @@ def test_tracking_failure_ends_the_episode_in_a_step(trot):
         _, terminated, _, info = env.step(actions)
         if terminated[0]:
             break
-    assert terminated[0] and info["terminations"]["joints"][0] and info["joint_error"][0] > 0.25
+    assert terminated[0] and info.terminations["joints"][0] and info.joint_error[0] > 0.25
     assert not terminated[1]
 
 
@@ -154,6 +154,6 @@ def test_pca_term_comes_every_window(trot):
     pca = fit_motion_pca([motion_features(reference.base_quat, reference.joint_pos, reference.base_lin_vel, reference.base_ang_vel)])
     task = PAPER.model_copy(update={"pca": PAPER.pca.model_copy(update={"enabled": True})})
     env = ImitationEnv(sim, reference, task, envs=2, pca=pca)
-    values = [env.step(np.zeros((2, env.num_actions)))[3]["terms"]["pca"][0] for _ in range(32)]
+    values = [env.step(np.zeros((2, env.num_actions)))[3].terms["pca"][0] for _ in range(32)]
     nonzero = [i for i, value in enumerate(values) if value > 0]
     assert nonzero and all(i % 16 == 15 for i in nonzero) and max(values) <= 1.0
