@@ -32,21 +32,43 @@ class BatchSim:
         mujoco.mj_getState(self.model, data, state, self.spec)
         return state
 
-    def step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int) -> np.ndarray:
+    def step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None) -> np.ndarray:
         """(envs, substeps, nstate): the states after each physics step, controls (envs, nu) held throughout.
-        The solver's warm start is zeroed at the start of every call, so results do not depend on threads."""
-        warmstart = np.zeros((len(states), self.model.nv))
+        The solver starts from ``warmstart`` (envs, nv), zeros by default, so results do not depend on threads."""
+        if warmstart is None:
+            warmstart = np.zeros((len(states), self.model.nv))
         out, _ = self._rollout.rollout(
             self.model, self._datas, states, ctrl[:, None, :], nstep=substeps, initial_warmstart=warmstart
         )
         return out
 
+    def final_warmstart(self) -> np.ndarray:
+        """(1, nv): the solver's warm start after the last step of a one-copy, one-thread ``step``; passed to the next
+        call, a sequence of calls steps exactly as one uninterrupted ``mj_step`` loop does."""
+        if self.threads != 1:
+            raise ValueError("final_warmstart needs a one-thread BatchSim")
+        return self._datas[0].qacc_warmstart[None].copy()
+
+    def settled_state(self, pose: np.ndarray, hold_s: float) -> np.ndarray:
+        """The robot placed just above the floor in joint ``pose`` and held there under PD for ``hold_s``: where the
+        replay and every environment episode start."""
+        import mujoco
+
+        data = mujoco.MjData(self.model)
+        self.sim.standing_state(data, height_margin=0.002, pose=pose)
+        steps = int(round(hold_s / self.model.opt.timestep))
+        if steps == 0:
+            return self.state_of(data)
+        return self.step(self.state_of(data)[None], data.ctrl[None].copy(), steps)[0, -1]
+
     def probe(self, state: np.ndarray):
-        """A scratch ``MjData`` at ``state`` with positions, frames and contacts computed (valid until the next call)."""
+        """A scratch ``MjData`` at ``state`` with body frames and contacts computed (valid until the next call):
+        kinematics and collision detection only, the contacts ``mj_step`` would find there."""
         import mujoco
 
         mujoco.mj_setState(self.model, self._probe, state, self.spec)
-        mujoco.mj_fwdPosition(self.model, self._probe)
+        mujoco.mj_kinematics(self.model, self._probe)
+        mujoco.mj_collision(self.model, self._probe)
         return self._probe
 
     def close(self) -> None:

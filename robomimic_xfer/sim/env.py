@@ -61,7 +61,7 @@ class ImitationEnv:
         limits = np.array([joint.torque_limit for joint in sim.morphology.joints])
         self.torque_limits = limits
         self.sigmas = dict(task.rewards.sigmas, max_torque=task.rewards.torque_sigma_per_limit * float(limits.max()))
-        self.initial_state = self._settled_state()
+        self.initial_state = self.batch.settled_state(reference.joint_pos[0], task.control.hold_s)
         self.states = np.tile(self.initial_state, (envs, 1))
         self.index = np.zeros(envs, dtype=np.int64)
         self.start = np.zeros(envs, dtype=np.int64)  # the frame each copy's episode started at
@@ -74,15 +74,6 @@ class ImitationEnv:
         self.reset(np.arange(envs))
 
     # --- state ---
-    def _settled_state(self) -> np.ndarray:
-        import mujoco
-
-        data = mujoco.MjData(self.sim.model)
-        self.sim.standing_state(data, height_margin=0.002, pose=self.reference.joint_pos[0])
-        for _ in range(int(round(self.task.control.hold_s / self.sim.model.opt.timestep))):
-            mujoco.mj_step(self.sim.model, data)
-        return self.batch.state_of(data)
-
     def reset(self, envs: np.ndarray) -> None:
         """Restart ``envs``: at the settled first pose, or (reference state initialisation) at a random frame."""
         self.states[envs] = self.initial_state
