@@ -110,7 +110,8 @@ def _episodes_table(root: Path, info: dict) -> pd.DataFrame:
             table = pd.DataFrame([json.loads(line) for line in path.read_text().splitlines() if line.strip()])
         except json.JSONDecodeError as exc:
             raise BadInputError(str(path), f"not JSON lines ({exc})") from exc
-    missing = [key for key in ("episode_index", "tasks", "length") if key not in table]
+    needed = ("episode_index", "tasks", "length") + (("data/chunk_index", "data/file_index") if info["codebase_version"] == "v3.0" else ())
+    missing = [key for key in needed if key not in table]
     if missing:
         raise BadInputError(str(root / "meta"), f"episode metadata lacks {', '.join(missing)}")
     return table.sort_values("episode_index", kind="stable").reset_index(drop=True)
@@ -121,13 +122,20 @@ def count_episodes(root: Path) -> int:
 
 
 def _data_file(root: Path, info: dict, row: pd.Series) -> Path:
+    """The episode's data file from ``data_path``; one outside the dataset folder is refused."""
     chunk_size = int(info.get("chunks_size") or CHUNK_SIZE)
     index = int(row["episode_index"])
-    if info["codebase_version"] == "v3.0":
-        relative = info["data_path"].format(chunk_index=int(row["data/chunk_index"]), file_index=int(row["data/file_index"]))
-    else:
-        relative = info["data_path"].format(episode_chunk=index // chunk_size, episode_index=index)
-    return root / relative
+    try:
+        if info["codebase_version"] == "v3.0":
+            relative = info["data_path"].format(chunk_index=int(row["data/chunk_index"]), file_index=int(row["data/file_index"]))
+        else:
+            relative = info["data_path"].format(episode_chunk=index // chunk_size, episode_index=index)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise BadInputError(str(root / INFO), f"data_path {info['data_path']!r} cannot be filled in ({exc!r})") from None
+    path = root / relative
+    if not path.resolve().is_relative_to(root.resolve()):
+        raise BadInputError(str(root / INFO), f"data_path {info['data_path']!r} leads outside the dataset folder")
+    return path
 
 
 def _column(table: pa.Table, name: str, width: int, where: str) -> np.ndarray:
@@ -164,6 +172,9 @@ def iter_episodes(root: Path, features: list[str]) -> Iterator[Episode | BadInpu
                     raise BadInputError(where, "data file missing")
                 cache = {path: pq.read_table(path)}  # episodes of a file are consecutive: keep one file in memory
             table = cache[path]
+            absent = [name for name in ("episode_index", "frame_index", "task_index", *features) if name not in table.column_names]
+            if absent:
+                raise BadInputError(where, f"data file lacks column(s) {', '.join(absent)}")
             table = table.filter(pc.equal(table.column("episode_index"), index))
             frame_index = table.column("frame_index").to_numpy()
             order = np.argsort(frame_index, kind="stable")

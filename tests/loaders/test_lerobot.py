@@ -100,8 +100,13 @@ def _state_rows(table: pa.Table) -> list[list[float]]:
             0, "observation.state", pa.array([[float("nan")] + row[1:] if i == 610 else row for i, row in enumerate(_state_rows(t))], pa.list_(pa.float32())))),
          "episode 2: step 10, observation.state[0]: nan, expected a finite number"),
         (lambda root: (root / DATA_FILE).unlink(), "episode 0: data file missing"),
+        (lambda root: _rewrite_data(root, lambda t: t.drop_columns(["frame_index"])), "episode 0: data file lacks column(s) frame_index"),
+        (lambda root: (root / layout.INFO).write_text(json.dumps({**json.loads((root / layout.INFO).read_text()), "data_path": "../../{chunk_index}.parquet"})),
+         "data_path '../../{chunk_index}.parquet' leads outside the dataset folder"),
+        (lambda root: (root / layout.INFO).write_text(json.dumps({**json.loads((root / layout.INFO).read_text()), "data_path": "data/{shard}.parquet"})),
+         "data_path 'data/{shard}.parquet' cannot be filled in (KeyError('shard'))"),
     ],
-    ids=["no-info", "bad-json", "old-version", "short-episode", "ragged", "nan", "no-data"],
+    ids=["no-info", "bad-json", "old-version", "short-episode", "ragged", "nan", "no-data", "no-frame-index", "path-outside", "bad-path"],
 )
 def test_bad_input_is_named_and_nothing_is_stored(lerobot_copy, store, damage, message):
     damage(lerobot_copy)
