@@ -77,6 +77,18 @@ def lerobot_retargeted(tmp_path_factory) -> MotionStore:
     return store
 
 
+def cell_result(motion_id: str, method: str):
+    """A bench cell's result as ``xfer bench`` writes it, for ``motion_id`` and the method named ``method``."""
+    from robomimic_xfer.evaluate import EvalResult, load_protocol
+    from robomimic_xfer.evaluate.result import CellRecord
+    from robomimic_xfer.sim.task import load_task
+
+    cell = CellRecord(suite="tiny", key=f"solo8/trot/{method}", robot="solo8", motion="trot forward slowly",
+                      method={"name": method, "retarget": "mask", "policy": "ppo", "pca": False}, seed=0, digest="0" * 16)
+    return EvalResult(toolkit_version="0.1.0", subject="policy", robot="solo8", motion_id=motion_id, run_dir=None,
+                      protocol=load_protocol(), task=load_task(), pca_source="store", evaluated_on={}, metrics={}, cell=cell)
+
+
 def tiny_task():
     """The default task cut to 2 PPO iterations of 4 copies x 8 steps, a checkpoint after each."""
     from robomimic_xfer.sim.task import load_task

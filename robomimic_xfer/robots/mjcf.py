@@ -106,32 +106,52 @@ class SimModel:
         mujoco.mj_forward(self.model, data)
 
     def ground_contacts(self, data) -> tuple[np.ndarray, int]:
-        """Which feet touch the floor (bool per leg, canonical order) and how many non-foot floor contacts there are.
+        """Which feet touch the floor (bool per leg, canonical order) and how many non-foot floor contacts there are,
+        in one ``MjData`` (``classify_contacts`` holds the rule)."""
+        feet, others = self.ground_contacts_of([self.contacts_of(data)], data.xpos[self._foot_body_ids][None])
+        return feet[0], int(others[0])
+
+    def contacts_of(self, data) -> tuple[np.ndarray, np.ndarray]:
+        """The raw contacts of ``data``: geom pairs (n, 2) and points (n, 3), copied."""
+        return data.contact.geom[: data.ncon].copy(), data.contact.pos[: data.ncon].copy()
+
+    def ground_contacts_of(self, contacts: list[tuple[np.ndarray, np.ndarray]], feet_xpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``ground_contacts`` of many copies at once: ``contacts`` per copy (``contacts_of``) and each copy's foot
+        frames (copies, 4, 3); returns feet down (copies, 4) bool and non-foot floor contacts (copies,)."""
+        copies = len(contacts)
+        counts = [len(geoms) for geoms, _ in contacts]
+        owner = np.repeat(np.arange(copies), counts)
+        geoms = np.concatenate([g for g, _ in contacts]) if sum(counts) else np.empty((0, 2), dtype=np.int64)
+        points = np.concatenate([p for _, p in contacts]) if sum(counts) else np.empty((0, 3))
+        floor, role = self.classify_contacts(geoms, points, feet_xpos[owner])
+        feet = np.zeros((copies, len(LEGS)), dtype=bool)
+        feet[owner[floor][role[floor] >= 0], role[floor][role[floor] >= 0]] = True
+        others = np.bincount(owner[floor][role[floor] < 0], minlength=copies)
+        return feet, others
+
+    def classify_contacts(self, geoms: np.ndarray, points: np.ndarray, feet_xpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The one rule for what a floor contact is: (n,) bool, the contact is with the floor, and (n,) its leg
+        index, -1 for a non-foot contact. ``feet_xpos`` (n, 4, 3): the foot frames of each contact's copy.
 
         A contact on a foot geom is a foot contact; on a sole geom (the lower leg's other geoms: Go1's calf box,
         Solo's lower-leg mesh that includes the foot) it is one only within ``foot_contact_distance`` of the foot
         frame, so a knee on the floor still counts as a knee.
         """
-        _, role = self.floor_contacts(data)
-        feet = np.zeros(len(LEGS), dtype=bool)
-        feet[role[role >= 0]] = True
-        return feet, int((role < 0).sum())
-
-    def floor_contacts(self, data) -> tuple[np.ndarray, np.ndarray]:
-        """Every floor contact: its point (n, 3) in the world and its leg index (n,), -1 for a non-foot contact."""
-        if data.ncon == 0:
-            return np.empty((0, 3)), np.empty(0, dtype=np.int64)
-        geoms = data.contact.geom[: data.ncon]
-        on_floor = (geoms == self.floor_geom).any(axis=1)
-        other = np.where(geoms[:, 0] == self.floor_geom, geoms[:, 1], geoms[:, 0])[on_floor]
-        points = data.contact.pos[: data.ncon][on_floor]
-        role = self._geom_role[other]  # leg index of a foot geom, 4 + leg of a sole geom, -1 otherwise
-        sole = role >= len(LEGS)
+        floor = (geoms == self.floor_geom).any(axis=1)
+        other = np.where(geoms[:, 0] == self.floor_geom, geoms[:, 1], geoms[:, 0])
+        role = np.where(floor, self._geom_role[other], -1)  # leg index of a foot geom, 4 + leg of a sole geom, -1 otherwise
+        sole = floor & (role >= len(LEGS))
         if sole.any():
             legs = role[sole] - len(LEGS)
-            distance = np.linalg.norm(points[sole] - data.xpos[self._foot_body_ids[legs]], axis=1)
-            role[np.flatnonzero(sole)] = np.where(distance <= self._foot_distances[legs], legs, -1)
-        return points, role
+            distance = np.linalg.norm(points[sole] - feet_xpos[np.flatnonzero(sole), legs], axis=1)
+            role[sole] = np.where(distance <= self._foot_distances[legs], legs, -1)
+        return floor, role
+
+    def floor_contacts(self, data) -> tuple[np.ndarray, np.ndarray]:
+        """Every floor contact of ``data``: its point (n, 3) in the world and its leg index (n,), -1 for a non-foot one."""
+        geoms, points = self.contacts_of(data)
+        floor, role = self.classify_contacts(geoms, points, np.broadcast_to(data.xpos[self._foot_body_ids], (len(geoms), len(LEGS), 3)))
+        return points[floor], role[floor]
 
     @cached_property
     def _geom_role(self) -> np.ndarray:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..canonical import LEGS
+from ..quaternion import quat_rotate_inverse
 from ..robots.mjcf import SimModel
 from .batch import BatchSim
 from .pca import MotionPCA, motion_features
@@ -172,12 +173,13 @@ class ImitationEnv:
         torque = np.clip(torque, -self.torque_limits, self.torque_limits)  # what the actuators apply, every substep
         max_torque = np.abs(torque).max(axis=(1, 2))
         self.states = trajectory[:, -1].copy()
-        nonfoot = np.zeros(self.num_envs, dtype=np.int64)
         feet = np.empty((self.num_envs, len(self.foot_bodies), 3))
+        contacts = []
         for env, state in enumerate(self.states):
             data = self.batch.probe(state)
-            self.contacts[env], nonfoot[env] = sim.ground_contacts(data)
+            contacts.append(sim.contacts_of(data))
             feet[env] = data.xpos[self.foot_bodies]
+        self.contacts, nonfoot = sim.ground_contacts_of(contacts, feet)  # classified for all copies at once
         frame = self.index
         joint_pos, joint_vel = self._joint_state(self.states)
         quat = self.states[:, self.batch.qpos][:, 3:7]
@@ -211,7 +213,8 @@ class ImitationEnv:
 
     def _base_velocity(self) -> np.ndarray:
         """(envs, 6): base linear (base frame) and angular velocity of every copy."""
-        return np.array([self._base_velocities(state) for state in self.states])
+        qpos, qvel = self.states[:, self.batch.qpos], self.states[:, self.batch.qvel]
+        return np.hstack([quat_rotate_inverse(qpos[:, 3:7], qvel[:, :3]), qvel[:, 3:6]])
 
     def _pca_reward(self, quat: np.ndarray, joint_pos: np.ndarray, velocities: np.ndarray) -> np.ndarray:
         """Fill each copy's window with its state; on the window's last step, reward its similarity to the
@@ -230,12 +233,3 @@ class ImitationEnv:
                                         ref.base_lin_vel[frames].reshape(-1, 3), ref.base_ang_vel[frames].reshape(-1, 3))
             reward[full] = self.pca.reward(self.window[full], reference.reshape(len(starts), k, -1), self.task.pca.sigma)
         return reward
-
-    def _base_velocities(self, state: np.ndarray) -> np.ndarray:
-        """Base linear (base frame) and angular velocity of one state."""
-        import mujoco
-
-        rotation = np.empty(9)
-        mujoco.mju_quat2Mat(rotation, state[self.batch.qpos][3:7])
-        qvel = state[self.batch.qvel]
-        return np.concatenate([rotation.reshape(3, 3).T @ qvel[:3], qvel[3:6]])

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from collections import defaultdict
 
@@ -21,7 +20,7 @@ from robomimic_xfer.train.runner import TrainRequest, train
 from robomimic_xfer.viz.blueprint import FOLLOW, default_blueprint
 from robomimic_xfer.viz.recording import record_comparison, record_motion, record_run
 from robomimic_xfer.viz.training_log import TrainingRecording
-from tests.conftest import tiny_task
+from tests.conftest import cell_result, tiny_task
 
 
 def read_recording(path) -> dict[str, dict[str, list]]:
@@ -142,7 +141,7 @@ def test_a_comparison_puts_each_method_in_its_lane_beside_open_loop(solo8_motion
         cell = cells / slugify(method)
         cell.mkdir(parents=True)
         run.rename(cell / "run")
-        (cell / RESULT_FILE).write_text(json.dumps({"motion_id": motion_id, "cell": {"method": {"name": method}}}))
+        cell_result(motion_id, method).write(cell / RESULT_FILE)
     outcome = CliRunner().invoke(app, ["view", str(cells), "--save", str(tmp_path / "compare.rrd"), "--store", str(store.root)])
     assert outcome.exit_code == 0, outcome.output
     data = read_recording(tmp_path / "compare.rrd")
