@@ -159,7 +159,7 @@ def test_resume_after_a_kill_redoes_the_lost_iterations_once(tiny_run, solo8_mot
     run.checkpoint_path(1).unlink()  # killed after iteration 1's metrics line, before its checkpoint,
     with run.metrics_path.open("a") as handle:  # and while writing iteration 2's line
         handle.write('{"iteration": 2, "collect')
-    assert training_summary(tiny_run, {})["iterations"] == 2  # the torn line does not break reading
+    assert training_summary(tiny_run, {}).iterations == 2  # the torn line does not break reading
     train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=tiny_run), store)
     assert [line["iteration"] for line in run.metrics()] == [0, 1, 2]
     with pytest.raises(XferError, match=r"not the latest checkpoint of .* \(model_2.pt is\); resume from it into a new --run-dir"):
