@@ -204,7 +204,7 @@ def train(
     record: Annotated[bool, typer.Option("--record/--no-record", help="Log the training curves live to RUN_DIR/training.rrd (Rerun).")] = True,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
-    """Train a residual imitation policy with PPO on a retargeted motion; checkpoints, metrics and policy.pt in a run directory."""
+    """Train a residual imitation policy with PPO on a retargeted motion; checkpoints, metrics, policy.pt and policy.onnx in a run directory."""
     import time as clock
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
