@@ -281,8 +281,6 @@ def eval_(
     from .evaluate.report import metrics_table, open_loop_warning
 
     _check_output_file(output, "--out")
-    if policy not in POLICY_FORMATS:
-        raise XferError(f"--policy {policy!r}: expected one of {', '.join(POLICY_FORMATS)}")
     if export_rollouts is not None:
         check_new_folder(export_rollouts)
     settings = load_protocol(protocol)

@@ -35,12 +35,13 @@ def export_motions(store: MotionStore, robot: str, out: Path, *, stage: str = "r
     episodes = [
         episode(motion.label, {field: motion.field(field) for field in fields}, motion.field("joint_pos")) for motion in motions
     ]
+    attribution = _attribution(motions)
     card = card_text(
         name=f"xfer_{robot}_{stage}", title=f"{stage.capitalize()} motions of {robot}, exported by robomimic-xfer",
         robot=robot, licence=" AND ".join(sorted({motion.licence for motion in motions})),
-        attribution=_attribution(motions), fields=fields, joint_names=joint_names, canonical_joints=motions[0].canonical_joints,
+        attribution=attribution, fields=fields, joint_names=joint_names, canonical_joints=motions[0].canonical_joints,
     )
-    readme = _readme(robot, stage, motions)
+    readme = _readme(robot, stage, motions, attribution)
     return write_dataset(out, fps=fps.pop(), robot_type=robot, features=features_for(fields, joint_names), episodes=episodes,
                          version=version, extra_files={CARD_FILE: card, "README.md": readme})
 
@@ -72,12 +73,12 @@ def _attribution(motions: list[Motion]) -> str:
     return " | ".join(credits)
 
 
-def _readme(robot: str, stage: str, motions: list[Motion]) -> str:
+def _readme(robot: str, stage: str, motions: list[Motion], attribution: str) -> str:
     lines = [
         f"# {stage.capitalize()} motions of {robot} (robomimic-xfer export)", "",
         "One episode per motion; the task is the motion's label. Features: see meta/info.json and the card",
         f"{CARD_FILE} (which `xfer ingest` reads to bring this dataset back). Licences and credit:", "",
-        f"- {_attribution(motions)}", "", "| episode | motion | label | licence | frames |", "|---|---|---|---|---|",
+        f"- {attribution}", "", "| episode | motion | label | licence | frames |", "|---|---|---|---|---|",
     ]
     lines += [f"| {i} | {m.motion_id} | {m.label} | {m.licence} | {m.num_frames} |" for i, m in enumerate(motions)]
     return "\n".join(lines) + "\n"

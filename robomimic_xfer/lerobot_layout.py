@@ -41,7 +41,6 @@ INDEX_FEATURES = {
     "index": {"dtype": "int64", "shape": [1], "names": None},
     "task_index": {"dtype": "int64", "shape": [1], "names": None},
 }
-NUMERIC_DTYPES = ("float32", "float64", "int32", "int64", "bool")
 
 
 @dataclass(frozen=True)

@@ -42,10 +42,7 @@ def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol:
                        rollouts_out: Path | None = None) -> EvalResult:
     """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction).
     ``rollouts_out``: also write the rollouts there as a LeRobot dataset."""
-    result, rollouts = evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task())
-    if rollouts_out is not None:
-        export_rollouts(rollouts, store.load(motion_id), protocol, rollouts_out)
-    return result
+    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task(), rollouts_out=rollouts_out)[0]
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
@@ -55,10 +52,8 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, poli
     baseline's tracking metrics and ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks
     at least as well everywhere). ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
     subject = run_subject(run_dir, policy_format)
-    result, rollouts = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
-                                                run_dir, against_open_loop=True)
-    if rollouts_out is not None:
-        export_rollouts(rollouts, store.load(subject.motion_id), protocol, rollouts_out)
+    result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
+                                         run_dir, against_open_loop=True, rollouts_out=rollouts_out)
     return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 
@@ -86,10 +81,11 @@ def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
 
 def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
                              policy: Policy | None = None, run_dir: Path | None = None,
-                             against_open_loop: bool = False) -> tuple[EvalResult, Rollouts]:
+                             against_open_loop: bool = False, rollouts_out: Path | None = None) -> tuple[EvalResult, Rollouts]:
     """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``;
     ``against_open_loop`` also plays the open-loop baseline on the same model and reference and adds ``open_loop``
-    (its tracking metrics) and ``worse_than_open_loop``."""
+    (its tracking metrics) and ``worse_than_open_loop``; ``rollouts_out`` also writes the rollouts there as a
+    LeRobot dataset."""
     sim = load_sim_model(robot)
     reference = load_reference(store, robot, motion_id)
     pca_file = None if run_dir is None else RunDir(run_dir).pca_path
@@ -98,6 +94,8 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
     else:
         pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints), "store"
     rollouts = record_rollouts(sim, reference, task, protocol, policy)
+    if rollouts_out is not None:
+        export_rollouts(rollouts, store.load(motion_id), protocol, rollouts_out)
     metrics = compute_metrics(rollouts, reference, sim.morphology, pca, protocol)
     comparison = {}
     if against_open_loop:

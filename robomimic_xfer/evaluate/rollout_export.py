@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..lerobot_fields import card_text, episode, features_for, ordered_fields
+from ..lerobot_fields import FIELD_ORDER, card_text, episode, features_for
 from ..lerobot_layout import write_dataset
 from ..loaders.lerobot import CARD_FILE
 from ..motion import Motion
@@ -19,7 +19,7 @@ from .recording import Rollouts
 
 def export_rollouts(rollouts: Rollouts, motion: Motion, protocol: EvalProtocol, out: Path) -> int:
     """Write ``rollouts`` (of reference ``motion``) to ``out``; returns the episode count."""
-    fields = ordered_fields(["joint_pos", "joint_vel", "base_pos", "base_quat", "base_lin_vel", "base_ang_vel", "contact"])
+    fields = list(FIELD_ORDER)  # a rollout records every field
     runs = [(scale, seed) for scale in protocol.gain_scales for seed in protocol.seeds]
     episodes = [
         episode(motion.label, {

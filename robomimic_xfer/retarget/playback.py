@@ -57,7 +57,7 @@ def _play(sim: SimModel, batch: BatchSim, joint_pos: np.ndarray, joint_vel: np.n
     model = sim.model
     substeps = max(1, int(round(1.0 / (fps * model.opt.timestep))))
     state = batch.settled_state(joint_pos[0], hold_s)
-    warmstart = batch.final_warmstart() if hold_s > 0 else None
+    warmstart = batch.final_warmstart()  # zeros when the hold took no step
     origin = state[batch.qpos][:2].copy()
     frames = len(joint_pos)
     out = {

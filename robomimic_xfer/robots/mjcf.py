@@ -124,10 +124,10 @@ class SimModel:
         geoms = np.concatenate([g for g, _ in contacts]) if sum(counts) else np.empty((0, 2), dtype=np.int64)
         points = np.concatenate([p for _, p in contacts]) if sum(counts) else np.empty((0, 3))
         floor, role = self.classify_contacts(geoms, points, feet_xpos[owner])
+        foot = floor & (role >= 0)
         feet = np.zeros((copies, len(LEGS)), dtype=bool)
-        feet[owner[floor][role[floor] >= 0], role[floor][role[floor] >= 0]] = True
-        others = np.bincount(owner[floor][role[floor] < 0], minlength=copies)
-        return feet, others
+        feet[owner[foot], role[foot]] = True
+        return feet, np.bincount(owner[floor & ~foot], minlength=copies)
 
     def classify_contacts(self, geoms: np.ndarray, points: np.ndarray, feet_xpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The one rule for what a floor contact is: (n,) bool, the contact is with the floor, and (n,) its leg
