@@ -32,7 +32,7 @@ from robomimic_xfer.store import MotionStore
 def raw_steps_per_second(env: ImitationEnv, threads: int, steps: int) -> float:
     """Physics steps/s of the same copies from the same states under the same controls, nothing else."""
     model, states = env.sim.model, env.states.copy()
-    ctrl = np.tile(env.sim.pd_ctrl(env.reference.joint_pos[0]), (env.num_envs, 1))
+    ctrl = np.tile(env.sim.pd_ctrl(env.library.joint_pos[0, 0]), (env.num_envs, 1))
     start = time.perf_counter()
     if threads == 1:
         data = mujoco.MjData(model)

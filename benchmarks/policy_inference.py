@@ -34,7 +34,7 @@ def tiny_run(robot: str, folder: Path) -> RunDir:
     (motion,) = retarget_many(store, robot, "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
     task = load_task()
     task = task.model_copy(update={"ppo": task.ppo.model_copy(update={"iterations": 2, "envs": 4, "steps_per_env": 8})})
-    train(TrainRequest(robot, motion.motion_id, task, folder / "run", record=False), store)
+    train(TrainRequest(robot, [motion.motion_id], task, folder / "run", record=False), store)
     return RunDir(folder / "run")
 
 

@@ -48,7 +48,7 @@ def main() -> None:
     rows = {"open loop": evaluate_open_loop(store, "solo8", motion.motion_id, protocol, task).metrics}
     snapshots = tuple(minutes for minutes in args.snapshots if minutes <= args.minutes)
     shutil.rmtree(args.out, ignore_errors=True)
-    train(TrainRequest("solo8", motion.motion_id, task, args.out, budget_s=budget_s, record=False, snapshot_minutes=snapshots), store)
+    train(TrainRequest("solo8", [motion.motion_id], task, args.out, budget_s=budget_s, record=False, snapshot_minutes=snapshots), store)
     for minutes in snapshots:
         policy = load_torchscript(RunDir(args.out).snapshot_path(minutes))
         result, _ = evaluation_with_rollouts(store, "solo8", motion.motion_id, protocol, task, policy, args.out)

@@ -22,6 +22,7 @@ from .loaders import LOADERS
 from .retarget.methods import RETARGET_METHODS, methods_help
 from .sim.task import DEFAULT_TASK_NAME, shipped_tasks
 from .store import DEFAULT_STORE, STORE_ENV, MotionStore
+from .store.selection import select_motions
 
 app = typer.Typer(
     name="xfer",
@@ -187,9 +188,12 @@ PRESETS = {"quick": 100}  # preset name -> PPO iterations
 def train(
     robot: Annotated[str, typer.Option("--robot", help="Target robot: a shipped robot's name or a robot YAML path.", show_default=False)],
     motion: Annotated[
-        str, typer.Option("--motion", help="Motion id: retargeted for --robot, or raw/processed (retargeted first).", show_default=False)
-    ],
-    method: Annotated[str, typer.Option(help=f"Retargeting method when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
+        Optional[str], typer.Option("--motion", help="Motion id: retargeted for --robot, or raw/processed (retargeted first).", show_default=False)
+    ] = None,
+    motions: Annotated[
+        Optional[str], typer.Option("--motions", metavar="all|ID,ID,...|label:TEXT", help="Train one policy on several motions (a generalist): every motion retargeted for --robot by --method, a comma list of motion ids, or those of all whose label contains TEXT.", show_default=False)
+    ] = None,
+    method: Annotated[str, typer.Option(help=f"Retargeting method when a motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
     task: Annotated[Optional[str], typer.Option(metavar="NAME|YAML", help=f"A shipped task ({', '.join(shipped_tasks())}; default {DEFAULT_TASK_NAME}) or a task YAML path (docs/train.md).", show_default=False)] = None,
     iterations: Annotated[Optional[int], typer.Option(min=1, help="PPO iterations (default: the task's, unless --minutes is given; the paper used 4000).", show_default=False)] = None,
     preset: Annotated[Optional[str], typer.Option(help="quick: 100 iterations, about a minute here.", show_default=False)] = None,
@@ -204,7 +208,8 @@ def train(
     record: Annotated[bool, typer.Option("--record/--no-record", help="Log the training curves live to RUN_DIR/training.rrd (Rerun).")] = True,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
-    """Train a residual imitation policy with PPO on a retargeted motion; checkpoints, metrics, policy.pt and policy.onnx in a run directory."""
+    """Train a residual imitation policy with PPO on a retargeted motion (--motion) or one policy on several
+    (--motions); checkpoints, metrics, policy.pt and policy.onnx in a run directory."""
     import time as clock
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -216,15 +221,21 @@ def train(
 
     if preset is not None and preset not in PRESETS:
         raise XferError(f"--preset {preset!r}: expected one of {', '.join(PRESETS)}")
+    if (motion is None) == (motions is None):
+        raise XferError("give --motion ID (one motion) or --motions all|ID,ID,...|label:TEXT (one policy on several)")
     config, budget_s = with_budget(load_task(task), iterations or PRESETS.get(preset or ""), minutes, envs)
     ppo = config.ppo
     config = config.model_copy(update={"pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
     motion_store = MotionStore.existing(store)
     target = load_morphology(robot).robot
-    motion = _retargeted(motion_store, robot, motion, method)
+    if motion is not None:
+        motion_ids = [_retargeted(motion_store, robot, motion, method)]
+    else:
+        motion_ids = [_retargeted(motion_store, robot, each, method) for each in select_motions(motion_store, target, motions, method)]
+    name = motion_ids[0] if len(motion_ids) == 1 else f"{len(motion_ids)}-motions"
     resumed_run = resume_point(resume).run if resume is not None else None
-    folder = run_dir or (resumed_run.path if resumed_run else Path("runs") / f"{target}-{motion}-{clock.strftime('%Y%m%d-%H%M%S')}")
-    request = TrainRequest(robot, motion, config, folder, seed, resume, budget_s, record, checkpoint_minutes=checkpoint_minutes, force=force)
+    folder = run_dir or (resumed_run.path if resumed_run else Path("runs") / f"{target}-{name}-{clock.strftime('%Y%m%d-%H%M%S')}")
+    request = TrainRequest(robot, motion_ids, config, folder, seed, resume, budget_s, record, checkpoint_minutes=checkpoint_minutes, force=force)
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
@@ -238,7 +249,7 @@ def train(
             bar.update(job, completed=done, status=status)
 
         policy = run_training(request, motion_store, report)
-    out.print(f"trained {target} on {motion}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
+    out.print(f"trained {target} on {', '.join(motion_ids)}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
 
 
 def _check_output_file(path: Path | None, option: str) -> None:
@@ -268,7 +279,7 @@ def eval_(
     run_dir: Annotated[Optional[Path], typer.Argument(metavar="RUN_DIR", help="A run directory of `xfer train` to evaluate.", show_default=False)] = None,
     baseline: Annotated[Optional[str], typer.Option(help="Evaluate a baseline instead of a run: open-loop.", show_default=False)] = None,
     robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot.", show_default=False)] = None,
-    motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not).", show_default=False)] = None,
+    motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not). With RUN_DIR: the retargeted motion to play (default: the one it trained on; a run on several motions needs it).", show_default=False)] = None,
     method: Annotated[str, typer.Option(help=f"With --baseline, when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
     protocol: Annotated[Optional[Path], typer.Option(help="Protocol YAML (default: the shipped protocol, docs/metrics.md).", show_default=False)] = None,
     output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
@@ -297,9 +308,9 @@ def eval_(
             result = evaluate_open_loop(motion_store, robot, motion_id, settings, rollouts_out=export_rollouts)
         output = output or Path("runs") / "eval" / f"{motion_id}-open-loop.json"
     else:
-        with err.status(f"evaluating {run_dir} ({settings.rollouts} rollouts)"):
-            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts)
-        output = output or run_dir / "eval.json"
+        with err.status(f"evaluating {run_dir}{f' on {motion}' if motion else ''} ({settings.rollouts} rollouts)"):
+            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts, motion_id=motion)
+        output = output or run_dir / ("eval.json" if motion is None else f"eval-{result.motion_id}.json")
     result.write(output)
     out.print(metrics_table(result))
     warning = open_loop_warning(result)
@@ -404,7 +415,7 @@ def view(
     target = targets[0]
     with err.status(f"recording {', '.join(targets)}"):
         if runs is not None:
-            motion_id = RunDir(runs[0][1]).read_config()["motion_id"]
+            motion_id = RunDir(runs[0][1]).read_config()["motion_ids"][0]
             path = record_comparison(motion_store, runs, save or Path("runs") / "view" / f"compare-{motion_id}.rrd")
         elif Path(target).is_dir():
             path = record_run(motion_store, Path(target), save or Path(target) / "view.rrd")

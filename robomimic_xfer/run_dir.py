@@ -3,7 +3,8 @@
 ::
 
     RUN_DIR/
-      config.json                   what is trained: robot, motion, task, seed, sizes, machine (written atomically)
+      config.json                   what is trained: robot, motions (``motion_ids``), task, seed, sizes, machine
+                                    (written atomically)
       metrics.jsonl                 one JSON line per PPO iteration, appended and flushed; a kill can tear at most
                                     the last line, which readers skip
       checkpoints/model_<it>.pt     rsl-rl checkpoints after iteration <it>, written atomically
@@ -38,7 +39,7 @@ PCA = "pca.json"
 POLICY = "policy.pt"
 ONNX_POLICY = "policy.onnx"
 TRAINING_RECORDING = "training.rrd"
-REQUIRED_CONFIG_KEYS = ("robot", "robot_yaml", "motion_id", "task")
+REQUIRED_CONFIG_KEYS = ("robot", "robot_yaml", "motion_ids", "task")
 CHECKPOINT_NAME = re.compile(r"model_(\d+)\.pt")
 
 
@@ -98,6 +99,8 @@ class RunDir:
             raise XferError(f"{self.config_path}: not valid JSON ({exc})") from exc
         if not isinstance(config, dict):
             raise XferError(f"{self.config_path}: expected a JSON object")
+        if "motion_id" in config and "motion_ids" not in config:  # a run of one motion, written before generalists
+            config["motion_ids"] = [config.pop("motion_id")]
         missing = [key for key in REQUIRED_CONFIG_KEYS if key not in config]
         if missing:
             raise XferError(f"{self.config_path}: missing {', '.join(missing)}")

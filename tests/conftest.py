@@ -103,7 +103,7 @@ def tiny_run(solo8_motion, tmp_path) -> Path:
     from robomimic_xfer.train.runner import TrainRequest, train
 
     store, motion_id = solo8_motion
-    train(TrainRequest("solo8", motion_id, tiny_task(), tmp_path / "run"), store)
+    train(TrainRequest("solo8", [motion_id], tiny_task(), tmp_path / "run"), store)
     return tmp_path / "run"
 
 

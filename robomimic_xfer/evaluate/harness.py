@@ -28,7 +28,8 @@ from .result import EvalResult, TrainingSummary
 
 @dataclass(frozen=True)
 class RunSubject:
-    """What a run directory trained: robot (name or YAML path), motion, task, and its exported policy."""
+    """A run directory's policy on one motion: robot (name or YAML path), the motion it plays, the task, the
+    exported policy, and the motions it trained on."""
 
     run_dir: Path
     config: dict
@@ -36,6 +37,10 @@ class RunSubject:
     motion_id: str
     task: TaskConfig
     policy: Policy
+
+    @property
+    def trained_motions(self) -> list[str]:
+        return self.config["motion_ids"]
 
 
 def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None,
@@ -46,23 +51,29 @@ def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol:
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
-                 rollouts_out: Path | None = None) -> EvalResult:
+                 rollouts_out: Path | None = None, motion_id: str | None = None) -> EvalResult:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
-    the motion it was trained on, against the open-loop baseline of the same reference: ``open_loop`` holds the
-    baseline's tracking metrics and ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks
-    at least as well everywhere). ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
-    subject = run_subject(run_dir, policy_format)
+    ``motion_id`` (any retargeted motion of the run's robot, trained on or not; default: the run's one motion),
+    against the open-loop baseline of the same reference: ``open_loop`` holds the baseline's tracking metrics and
+    ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks at least as well everywhere).
+    ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
+    subject = run_subject(run_dir, policy_format, motion_id and store.row(motion_id)["motion_id"])
     result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
                                          run_dir, against_open_loop=True, rollouts_out=rollouts_out)
     return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 
-def run_subject(run_dir: Path, policy_format: str = "torchscript") -> RunSubject:
+def run_subject(run_dir: Path, policy_format: str = "torchscript", motion_id: str | None = None) -> RunSubject:
+    """``run_dir``'s policy on ``motion_id``; None picks the run's motion, which a run over several motions lacks."""
     run = RunDir(run_dir)
     config = run.read_config()
+    trained = config["motion_ids"]
+    if motion_id is None and len(trained) > 1:
+        raise XferError(f"{run_dir} trained one policy on {len(trained)} motions ({', '.join(trained)}): "
+                        "name the motion to play (--motion ID; any retargeted motion of its robot)")
     policy = load_run_policy(run, policy_format)
     robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
-    return RunSubject(run_dir, config, robot, config["motion_id"], TaskConfig.model_validate(config["task"]), policy)
+    return RunSubject(run_dir, config, robot, motion_id or trained[0], TaskConfig.model_validate(config["task"]), policy)
 
 
 def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
@@ -76,6 +87,7 @@ def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
         iterations=int(lines[-1]["iteration"]) + 1,
         env_steps=int(lines[-1]["env_steps"]),
         machine=config.get("machine", {}),
+        motion_ids=config["motion_ids"],
     )
 
 

@@ -32,6 +32,7 @@ class TrainingSummary(Record):
     iterations: int
     env_steps: int
     machine: dict
+    motion_ids: list[str] = []  # the motions the policy trained on (the evaluated one may be among them or not)
 
 
 class CellRecord(Record):

@@ -1,9 +1,13 @@
-"""The vectorised imitation environment (numpy): N copies of the target robot tracking a reference motion.
+"""The vectorised imitation environment (numpy): N copies of the target robot tracking reference motions.
+
+The copies track a ``MotionLibrary`` (one motion for a specialist, several for a generalist): each episode plays one
+motion, drawn by the task's motion sampler (``motion_sampling.py``), from its settled first pose or, with reference
+state initialisation, from a random frame.
 
 Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): reference angles plus
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
 in C threads under the robot's PD (eq. 2). Observations (eq. 3): base quaternion, joint angles, joint velocities,
-cos and sin of 2 pi i / T, then the joint targets and foot contacts of the next ``observation.reference_frames``
+cos and sin of 2 pi i / T (T: the episode's motion's last frame), then the joint targets and foot contacts of the next ``observation.reference_frames``
 reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
@@ -20,6 +24,8 @@ from ..canonical import LEGS
 from ..quaternion import quat_rotate_inverse
 from ..robots.mjcf import SimModel
 from .batch import BatchSim
+from .library import MotionLibrary
+from .motion_sampling import MotionSampler
 from .pca import MotionPCA, motion_features
 from .reference import Reference
 from .rewards import joint_error, orientation_error, reward_terms, total_reward
@@ -43,6 +49,7 @@ class StepInfo:
     contacts: np.ndarray  # (envs, 4) bool, feet on the floor
     feet_pos: np.ndarray  # (envs, 4, 3) world positions of the foot frames
     frame: np.ndarray  # (envs,) the reference frame each copy tracked
+    motion: np.ndarray  # (envs,) the library motion each copy tracked
     episode_steps: np.ndarray  # (envs,) policy steps of each copy's episode so far
     joint_target: np.ndarray  # (envs, dof) rad, this step's PD targets
     torque: np.ndarray  # (envs, substeps, dof) N m, applied
@@ -50,20 +57,27 @@ class StepInfo:
 
 
 class ImitationEnv:
-    def __init__(self, sim: SimModel, reference: Reference, task: TaskConfig, envs: int, seed: int = 0, pca: MotionPCA | None = None):
-        self.sim, self.reference, self.task, self.num_envs = sim, reference, task, envs
+    def __init__(self, sim: SimModel, references: Reference | MotionLibrary, task: TaskConfig, envs: int, seed: int = 0,
+                 pca: MotionPCA | None = None):
+        self.library = references if isinstance(references, MotionLibrary) else MotionLibrary.of(references)
+        self.sim, self.task, self.num_envs = sim, task, envs
         self.dof = sim.morphology.dof
         self.num_actions = self.dof * (2 if task.control.velocity_scale > 0 else 1)
-        self.max_episode_length = reference.frames - 1
-        self.substeps = max(1, int(round(1.0 / (reference.fps * sim.model.opt.timestep))))
+        self.episode_lengths = self.library.lengths - 1  # (M,) policy steps of a whole motion
+        self.max_episode_length = int(self.episode_lengths.max())
+        self.fps = self.library.fps
+        self.substeps = max(1, int(round(1.0 / (self.fps * sim.model.opt.timestep))))
         self.batch = BatchSim(sim, task.threads)
         self.rng = np.random.default_rng(seed)
+        sampling = task.motion_sampling
+        self.sampler = MotionSampler(self.library.motions, sampling.kind, sampling.uniform_share, sampling.smoothing, self.rng)
         self.pca = pca if task.pca.enabled else None
         limits = np.array([joint.torque_limit for joint in sim.morphology.joints])
         self.torque_limits = limits
         self.sigmas = dict(task.rewards.sigmas, max_torque=task.rewards.torque_sigma_per_limit * float(limits.max()))
-        self.initial_state = self.batch.settled_state(reference.joint_pos[0], task.control.hold_s)
-        self.states = np.tile(self.initial_state, (envs, 1))
+        self.initial_states = np.stack([self.batch.settled_state(first, task.control.hold_s) for first in self.library.joint_pos[:, 0]])
+        self.motion = np.zeros(envs, dtype=np.int64)  # the library motion each copy's episode plays
+        self.states = self.initial_states[self.motion]
         self.index = np.zeros(envs, dtype=np.int64)
         self.start = np.zeros(envs, dtype=np.int64)  # the frame each copy's episode started at
         self.previous_action = np.zeros((envs, self.num_actions))
@@ -76,37 +90,39 @@ class ImitationEnv:
 
     # --- state ---
     def reset(self, envs: np.ndarray) -> None:
-        """Restart ``envs``: at the settled first pose, or (reference state initialisation) at a random frame."""
-        self.states[envs] = self.initial_state
+        """Restart ``envs`` on motions drawn by the sampler: at the motion's settled first pose, or (reference state
+        initialisation) at a random frame of it."""
+        self.motion[envs] = self.sampler.sample(len(envs))
+        self.states[envs] = self.initial_states[self.motion[envs]]
         self.index[envs] = 0
         if self.task.reference_state_init and len(envs):
-            frames = self.rng.integers(0, self.max_episode_length, len(envs))
+            frames = self.rng.integers(0, self.episode_lengths[self.motion[envs]])
             self.index[envs] = frames
-            self.states[envs] = [self._reference_state(frame) for frame in frames]
+            self.states[envs] = [self._reference_state(motion, frame) for motion, frame in zip(self.motion[envs], frames)]
         self.start[envs] = self.index[envs]
         self.previous_action[envs] = 0.0
         self.first[envs] = True
 
-    def _reference_state(self, frame: int) -> np.ndarray:
+    def _reference_state(self, motion: int, frame: int) -> np.ndarray:
         """The reference's state at ``frame``, its base lowered or raised so the lowest foot touches the floor
         (a reference made for another robot's height would start the copy in the air or in the ground)."""
         import mujoco
 
-        state = self.initial_state.copy()
-        ref, qpos, qvel = self.reference, self.batch.qpos, self.batch.qvel
+        state = self.initial_states[motion].copy()
+        ref, qpos, qvel = self.library, self.batch.qpos, self.batch.qvel
         position = state[qpos].copy()
-        position[2] = ref.base_pos[frame, 2]
-        position[3:7] = ref.base_quat[frame]
-        position[self.sim.qpos_index] = ref.joint_pos[frame]
+        position[2] = ref.base_pos[motion, frame, 2]
+        position[3:7] = ref.base_quat[motion, frame]
+        position[self.sim.qpos_index] = ref.joint_pos[motion, frame]
         state[qpos] = position
         lowest = self.batch.probe(state).xpos[self.foot_bodies][:, 2].min() - self.sim.morphology.foot_radius
         position[2] += RESET_FOOT_MARGIN_M - lowest
         rotation = np.empty(9)
-        mujoco.mju_quat2Mat(rotation, ref.base_quat[frame])
+        mujoco.mju_quat2Mat(rotation, ref.base_quat[motion, frame])
         velocity = np.zeros(self.sim.model.nv)
-        velocity[:3] = rotation.reshape(3, 3) @ ref.base_lin_vel[frame]
-        velocity[3:6] = ref.base_ang_vel[frame]
-        velocity[self.sim.dof_index] = ref.joint_vel[frame]
+        velocity[:3] = rotation.reshape(3, 3) @ ref.base_lin_vel[motion, frame]
+        velocity[3:6] = ref.base_ang_vel[motion, frame]
+        velocity[self.sim.dof_index] = ref.joint_vel[motion, frame]
         state[qpos], state[qvel] = position, velocity
         return state
 
@@ -118,19 +134,19 @@ class ImitationEnv:
         """(actor, privileged) observations: the critic sees both."""
         qpos = self.states[:, self.batch.qpos]
         joint_pos, joint_vel = self._joint_state(self.states)
-        phase = 2 * np.pi * self.index / self.max_episode_length
+        phase = 2 * np.pi * self.index / self.episode_lengths[self.motion]
         actor = np.hstack([qpos[:, 3:7], joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming()])
         qvel = self.states[:, self.batch.qvel]
-        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.reference.joint_pos[self.index]])
+        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.library.joint_pos[self.motion, self.index]])
         return actor, privileged
 
     def _upcoming(self) -> np.ndarray:
         """(envs, frames * (dof + 4)): joint targets and foot contacts of the reference frames the next policy
         steps track, from the current one on (the last frame repeats past the end)."""
-        count = self.task.observation.reference_frames
-        frames = np.minimum(self.index[:, None] + np.arange(count), self.reference.frames - 1)
-        ref = self.reference
-        return np.hstack([ref.joint_pos[frames].reshape(self.num_envs, -1), ref.contacts[frames].reshape(self.num_envs, -1)])
+        last = self.library.lengths[self.motion] - 1
+        frames = np.minimum(self.index[:, None] + np.arange(self.task.observation.reference_frames), last[:, None])
+        ref, motion = self.library, self.motion[:, None]
+        return np.hstack([ref.joint_pos[motion, frames].reshape(self.num_envs, -1), ref.contacts[motion, frames].reshape(self.num_envs, -1)])
 
     def terminations(self, nonfoot: np.ndarray, orientation: np.ndarray, joints_rms: np.ndarray) -> dict[str, np.ndarray]:
         """(envs,) bool per cause in ``TERMINATIONS``: which copies end their episode on it (False where it is off)."""
@@ -152,15 +168,15 @@ class ImitationEnv:
     def targets(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """PD targets (eq. 1) of ``actions`` at the current reference frames."""
         control = self.task.control
-        joint_target = self.reference.joint_pos[self.index] + control.action_scale * np.tanh(actions[:, : self.dof])
-        velocity_target = self.reference.joint_vel[self.index].copy()
+        joint_target = self.library.joint_pos[self.motion, self.index] + control.action_scale * np.tanh(actions[:, : self.dof])
+        velocity_target = self.library.joint_vel[self.motion, self.index].copy()
         if control.velocity_scale > 0:
             velocity_target += control.velocity_scale * np.tanh(actions[:, self.dof :])
         return joint_target, velocity_target
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepInfo]:
         """Advance every copy one policy step; returns (rewards, terminated, time_outs, info)."""
-        sim, ref = self.sim, self.reference
+        sim = self.sim
         joint_target, velocity_target = self.targets(actions)
         correction = self._correction(actions)
         ctrl = np.zeros((self.num_envs, sim.model.nu))
@@ -180,13 +196,15 @@ class ImitationEnv:
             contacts.append(sim.contacts_of(data))
             feet[env] = data.xpos[self.foot_bodies]
         self.contacts, nonfoot = sim.ground_contacts_of(contacts, feet)  # classified for all copies at once
-        frame = self.index
+        frame, motion = self.index, self.motion.copy()
+        quat_ref, joint_ref, contacts_ref = (self.library.base_quat[motion, frame], self.library.joint_pos[motion, frame],
+                                             self.library.contacts[motion, frame])
         joint_pos, joint_vel = self._joint_state(self.states)
         quat = self.states[:, self.batch.qpos][:, 3:7]
         base_velocity = self._base_velocity()
         terms = reward_terms(
-            quat=quat, quat_ref=ref.base_quat[frame], joint_pos=joint_pos, joint_pos_ref=ref.joint_pos[frame],
-            contacts=self.contacts, contacts_ref=ref.contacts[frame], action=correction,
+            quat=quat, quat_ref=quat_ref, joint_pos=joint_pos, joint_pos_ref=joint_ref,
+            contacts=self.contacts, contacts_ref=contacts_ref, action=correction,
             previous_action=self.previous_action, first_step=self.first, max_torque=max_torque, sigmas=self.sigmas,
             joint_error_kind=self.task.rewards.joint_error, foot_contact_kind=self.task.rewards.foot_contact_match,
         )
@@ -194,15 +212,16 @@ class ImitationEnv:
         if self.pca is not None:
             terms["pca"] = self._pca_reward(quat, joint_pos, base_velocity)
             rewards = rewards + self.task.pca.weight * terms["pca"]
-        joints_rms = joint_error(joint_pos, ref.joint_pos[frame], "rms")
-        causes = self.terminations(nonfoot, orientation_error(quat, ref.base_quat[frame]), joints_rms)
+        joints_rms = joint_error(joint_pos, joint_ref, "rms")
+        self.sampler.observe(motion, joints_rms)
+        causes = self.terminations(nonfoot, orientation_error(quat, quat_ref), joints_rms)
         terminated = np.logical_or.reduce(list(causes.values()))
         self.index = self.index + 1
-        time_outs = (self.index >= self.max_episode_length) & ~terminated
+        time_outs = (self.index >= self.episode_lengths[motion]) & ~terminated
         info = StepInfo(
-            terms=terms, joint_error=joints_rms, terminations=causes, contact_match=np.all(self.contacts == ref.contacts[frame], axis=1),
+            terms=terms, joint_error=joints_rms, terminations=causes, contact_match=np.all(self.contacts == contacts_ref, axis=1),
             nonfoot=nonfoot > 0, base_velocity=base_velocity, state=self.states.copy(), contacts=self.contacts.copy(),
-            feet_pos=feet, frame=frame, episode_steps=frame - self.start + 1, joint_target=joint_target, torque=torque,
+            feet_pos=feet, frame=frame, motion=motion, episode_steps=frame - self.start + 1, joint_target=joint_target, torque=torque,
             substep_joint_vel=qd_before,
         )
         self.previous_action = correction
@@ -226,10 +245,10 @@ class ImitationEnv:
         reward = np.zeros(self.num_envs)
         full = (slot == k - 1) & (self.index - self.start >= k - 1)  # the window holds this episode's steps only
         if full.any():
-            ref = self.reference
+            ref = self.library
             starts = self.index[full] - (k - 1)
-            frames = starts[:, None] + np.arange(k)
-            reference = motion_features(ref.base_quat[frames].reshape(-1, 4), ref.joint_pos[frames].reshape(-1, self.dof),
-                                        ref.base_lin_vel[frames].reshape(-1, 3), ref.base_ang_vel[frames].reshape(-1, 3))
+            at = (self.motion[full][:, None], starts[:, None] + np.arange(k))
+            reference = motion_features(ref.base_quat[at].reshape(-1, 4), ref.joint_pos[at].reshape(-1, self.dof),
+                                        ref.base_lin_vel[at].reshape(-1, 3), ref.base_ang_vel[at].reshape(-1, 3))
             reward[full] = self.pca.reward(self.window[full], reference.reshape(len(starts), k, -1), self.task.pca.sigma)
         return reward

@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ..yaml_config import ConfigError, StrictModel, describe_validation_error, load_yaml_model, shipped_names, shipped_or_path
+from .motion_sampling import MOTION_SAMPLERS
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
 
 TASKS_DIR = Path(__file__).with_name("tasks")
@@ -34,6 +35,12 @@ class Control(StrictModel):
 
 class Observation(StrictModel):
     reference_frames: int = Field(default=0, ge=0)  # upcoming reference frames (joint targets, contacts) the actor sees
+
+
+class MotionSampling(StrictModel):
+    kind: Literal[tuple(MOTION_SAMPLERS)] = "tracking_error"  # type: ignore[valid-type]  # how each episode's motion is drawn
+    uniform_share: float = Field(default=0.3, ge=0, le=1)  # tracking_error: this share of the draws stays uniform
+    smoothing: float = Field(default=0.01, gt=0, le=1)  # tracking_error: weight of each policy step in a motion's running error
 
 
 class Rewards(StrictModel):
@@ -112,6 +119,7 @@ class TaskConfig(StrictModel):
     rewards: Rewards
     terminations: Terminations
     reference_state_init: bool  # start episodes at a random reference frame (Opt-Mimic's RSI; the paper: off)
+    motion_sampling: MotionSampling = MotionSampling()  # which motion each episode plays, when training on several
     pca: PCAReward
     ppo: PPO
     threads: int = Field(gt=0)

@@ -1,4 +1,4 @@
-"""``xfer train``: PPO (rsl-rl-lib) on a retargeted motion, into a run directory.
+"""``xfer train``: PPO (rsl-rl-lib) on one retargeted motion or several (a generalist), into a run directory.
 
 The run directory's layout and rules are ``run_dir``'s; each ``metrics.jsonl`` line holds one iteration's reward
 terms, tracking, termination causes, episode lengths, losses and timings.
@@ -24,6 +24,7 @@ from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
 from ..run_dir import ResumePoint, RunDir, prepare_new_run, resume_point
 from ..sim.env import ImitationEnv
+from ..sim.library import MotionLibrary
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig
 from ..store import MotionStore
@@ -34,7 +35,7 @@ from .vec_env import RslImitationEnv
 @dataclass
 class TrainRequest:
     robot: str
-    motion_id: str
+    motion_ids: list[str]  # one motion (a specialist) or several (a generalist, one policy over all of them)
     task: TaskConfig
     run_dir: Path
     seed: int = 0
@@ -90,16 +91,16 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
 
     task = request.task
     sim = load_sim_model(request.robot)
-    reference = load_reference(store, request.robot, request.motion_id)
+    library = MotionLibrary.of([load_reference(store, request.robot, motion_id) for motion_id in request.motion_ids])
     run = RunDir(request.run_dir)
     resume, saved = _resume_point(request, sim.morphology.robot)
     pca = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints) if task.pca.enabled else None
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
-    env = RslImitationEnv(ImitationEnv(sim, reference, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
+    env = RslImitationEnv(ImitationEnv(sim, library, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
     try:
         config = {
-            "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_id": request.motion_id,
+            "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_ids": list(request.motion_ids),
             "seed": request.seed, "task": task.model_dump(), "toolkit_version": __version__,
             "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
             "observation_size": env.env.observations()[0].shape[1], "action_size": env.num_actions,
@@ -131,7 +132,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
            progress) -> None:
     """PPO iterations from ``start_iteration`` until the task's iterations or the wall-time budget run out."""
     task = request.task
-    infos = {"robot": robot, "motion_id": request.motion_id}
+    infos = {"robot": robot, "motion_ids": list(request.motion_ids)}
     started = last_save = time.perf_counter()
     total = task.ppo.iterations
     observations = env.get_observations()
@@ -230,10 +231,10 @@ def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None
         if latest[0] != point.iteration:
             raise XferError(f"--resume {point.checkpoint}: not the latest checkpoint of {point.run.path} ({latest[1].name} is); "
                             "resume from it into a new --run-dir to branch off")
-        trained = point.run.read_config()["motion_id"]
-        if trained != request.motion_id:
-            raise XferError(f"--resume {point.run.path}: the run trains {trained}, not {request.motion_id}; "
-                            "resume into a new --run-dir to train on another motion")
+        trained = point.run.read_config()["motion_ids"]
+        if trained != list(request.motion_ids):
+            raise XferError(f"--resume {point.run.path}: the run trains {', '.join(trained)}, not {', '.join(request.motion_ids)}; "
+                            "resume into a new --run-dir to train on other motions")
     return point, saved
 
 

@@ -43,7 +43,13 @@ class RslImitationEnv(VecEnv):
         log |= {f"termination/{cause}": float(value.mean()) for cause, value in info.terminations.items()}
         ended = terminated | time_outs
         if ended.any():
-            log["episode/length_s"] = float(info.episode_steps[ended].mean() / self.env.reference.fps)
+            log["episode/length_s"] = float(info.episode_steps[ended].mean() / self.env.fps)
+        library = self.env.library
+        if library.motions > 1:  # a generalist: each motion's share of the draws and its running joint RMSE
+            sampler = self.env.sampler
+            for index, motion_id in enumerate(library.motion_ids):
+                log[f"sampling/{motion_id}"] = float(sampler.probabilities[index])
+                log[f"motion_rmse_rad/{motion_id}"] = float(sampler.errors[index])
         for key, value in log.items():
             self.stats.setdefault(key, []).append(value)
         dones = torch.as_tensor(ended)

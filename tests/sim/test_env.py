@@ -72,7 +72,7 @@ def test_zero_correction_reproduces_open_loop_playback_exactly(trot):
     quiet = PAPER.model_copy(update={"terminations": PAPER.terminations.off()})
     env = ImitationEnv(sim, reference, quiet, envs=2)
     data = mujoco.MjData(sim.model)
-    mujoco.mj_setState(sim.model, data, env.initial_state, env.batch.spec)
+    mujoco.mj_setState(sim.model, data, env.initial_states[0], env.batch.spec)
     frames = 60
     for frame in range(frames):
         env.step(np.zeros((2, env.num_actions)))

@@ -30,7 +30,7 @@ TINY = tiny_task()
 def test_two_iterations_checkpoint_resume_and_export(solo8_motion, tmp_path):
     store, motion_id = solo8_motion
     run = tmp_path / "run"
-    policy_path = train(TrainRequest("solo8", motion_id, TINY, run), store)
+    policy_path = train(TrainRequest("solo8", [motion_id], TINY, run), store)
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == ["model_0.pt", "model_1.pt"]
     lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert [line["iteration"] for line in lines] == [0, 1]
@@ -41,7 +41,7 @@ def test_two_iterations_checkpoint_resume_and_export(solo8_motion, tmp_path):
     assert config["robot"] == "solo8" and config["observation_size"] == size and config["task"]["ppo"]["envs"] == 4
     policy = torch.jit.load(str(policy_path))
     assert policy(torch.zeros(3, size)).shape == (3, 8)
-    train(TrainRequest("solo8", motion_id, TINY, run, resume=run), store)
+    train(TrainRequest("solo8", [motion_id], TINY, run, resume=run), store)
     iterations = [json.loads(line)["iteration"] for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert iterations == [0, 1, 2, 3]  # resumed after the last checkpoint
 
@@ -49,13 +49,13 @@ def test_two_iterations_checkpoint_resume_and_export(solo8_motion, tmp_path):
 def test_bad_requests_fail_before_training(solo8_motion, tmp_path):
     store, motion_id = solo8_motion
     with pytest.raises(XferError, match="expected a motion retargeted for anymal_c"):
-        train(TrainRequest("anymal_c", motion_id, TINY, tmp_path / "a"), store)
+        train(TrainRequest("anymal_c", [motion_id], TINY, tmp_path / "a"), store)
     assert not (tmp_path / "a").exists()
     run = tmp_path / "solo"
-    train(TrainRequest("solo8", motion_id, TINY, run), store)
+    train(TrainRequest("solo8", [motion_id], TINY, run), store)
     (anymal,) = retarget_many(store, "anymal_c", "mask", [store.row(motion_id)["parent_id"]])
     with pytest.raises(XferError, match="trained for robot 'solo8', not 'anymal_c'"):
-        train(TrainRequest("anymal_c", anymal.motion_id, TINY, tmp_path / "b", resume=run), store)
+        train(TrainRequest("anymal_c", [anymal.motion_id], TINY, tmp_path / "b", resume=run), store)
     broken = yaml.safe_load(task_path().read_text())
     broken["ppo"]["learning_rat"] = 1.0
     path = tmp_path / "task.yaml"
@@ -88,7 +88,7 @@ def test_a_time_budget_stops_training_and_exports_snapshots(solo8_motion, tmp_pa
     store, motion_id = solo8_motion
     task, budget = with_budget(TINY, None, 0.05)  # 3 s, iterations unbounded
     run = tmp_path / "timed"
-    train(TrainRequest("solo8", motion_id, task, run, budget_s=budget, record=False, snapshot_minutes=(0.01,)), store)
+    train(TrainRequest("solo8", [motion_id], task, run, budget_s=budget, record=False, snapshot_minutes=(0.01,)), store)
     lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
     assert len(lines) > 2 and lines[-1]["elapsed_s"] >= 3.0 and lines[-2]["elapsed_s"] < 3.0
     assert RunDir(run).snapshot_path(0.01).is_file() and (run / "policy.pt").is_file()
@@ -131,13 +131,13 @@ def test_a_new_run_never_overwrites_a_folder_and_force_moves_it_aside(solo8_moti
     mine.mkdir()
     (mine / "notes.txt").write_text("my notes")
     with pytest.raises(XferError, match="is not empty and not a run"):
-        train(TrainRequest("solo8", motion_id, TINY, mine), store)
+        train(TrainRequest("solo8", [motion_id], TINY, mine), store)
     assert [p.name for p in mine.iterdir()] == ["notes.txt"]
-    train(TrainRequest("solo8", motion_id, TINY, mine, force=True), store)
+    train(TrainRequest("solo8", [motion_id], TINY, mine, force=True), store)
     (aside,) = tmp_path.glob("mine.old-*")
     assert (aside / "notes.txt").read_text() == "my notes" and RunDir(mine).is_run()
     with pytest.raises(XferError, match="is a run already: `--resume"):
-        train(TrainRequest("solo8", motion_id, TINY, mine), store)
+        train(TrainRequest("solo8", [motion_id], TINY, mine), store)
 
 
 def test_a_failed_resume_changes_nothing(tiny_run, solo8_motion):
@@ -145,10 +145,10 @@ def test_a_failed_resume_changes_nothing(tiny_run, solo8_motion):
     before = {path: path.read_bytes() for path in tiny_run.rglob("*") if path.is_file()}
     wider = TINY.model_copy(update={"observation": TINY.observation.model_copy(update={"reference_frames": 0})})
     with pytest.raises(XferError, match="its networks do not fit this task"):
-        train(TrainRequest("solo8", motion_id, wider, tiny_run, resume=tiny_run), store)
+        train(TrainRequest("solo8", [motion_id], wider, tiny_run, resume=tiny_run), store)
     (tiny_run / "checkpoints" / "model_5.pt").write_bytes(b"\x80\x04not a checkpoint")
     with pytest.raises(XferError, match="not a checkpoint written by `xfer train`"):
-        train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=tiny_run), store)
+        train(TrainRequest("solo8", [motion_id], TINY, tiny_run, resume=tiny_run), store)
     (tiny_run / "checkpoints" / "model_5.pt").unlink()
     assert {path: path.read_bytes() for path in tiny_run.rglob("*") if path.is_file()} == before
 
@@ -160,12 +160,12 @@ def test_resume_after_a_kill_redoes_the_lost_iterations_once(tiny_run, solo8_mot
     with run.metrics_path.open("a") as handle:  # and while writing iteration 2's line
         handle.write('{"iteration": 2, "collect')
     assert training_summary(tiny_run, {}).iterations == 2  # the torn line does not break reading
-    train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=tiny_run), store)
+    train(TrainRequest("solo8", [motion_id], TINY, tiny_run, resume=tiny_run), store)
     assert [line["iteration"] for line in run.metrics()] == [0, 1, 2]
     with pytest.raises(XferError, match=r"not the latest checkpoint of .* \(model_2.pt is\); resume from it into a new --run-dir"):
-        train(TrainRequest("solo8", motion_id, TINY, tiny_run, resume=run.checkpoint_path(0)), store)
+        train(TrainRequest("solo8", [motion_id], TINY, tiny_run, resume=run.checkpoint_path(0)), store)
     branch = RunDir(tmp_path / "branch")
-    train(TrainRequest("solo8", motion_id, TINY, branch.path, resume=run.checkpoint_path(0)), store)
+    train(TrainRequest("solo8", [motion_id], TINY, branch.path, resume=run.checkpoint_path(0)), store)
     assert [line["iteration"] for line in branch.metrics()] == [0, 1, 2]  # the branch keeps its history up to 0
     assert json.loads(branch.config_path.read_text())["resumed_from"] == str(run.checkpoint_path(0))
 
@@ -180,10 +180,10 @@ def test_an_interrupt_saves_a_checkpoint_and_the_policy_and_time_triggers_checkp
 
     run = tmp_path / "interrupted"
     with pytest.raises(TrainingInterrupted, match=r"after iteration 1: checkpoint .*model_1.pt saved; `xfer train --resume"):
-        train(TrainRequest("solo8", motion_id, rare, run, checkpoint_minutes=60.0), store, progress=interrupt_after_two)
+        train(TrainRequest("solo8", [motion_id], rare, run, checkpoint_minutes=60.0), store, progress=interrupt_after_two)
     assert [i for i, _ in RunDir(run).checkpoints()] == [1] and (run / "policy.pt").is_file()
     timed = tmp_path / "timed"
-    train(TrainRequest("solo8", motion_id, rare, timed, checkpoint_minutes=1e-9), store)
+    train(TrainRequest("solo8", [motion_id], rare, timed, checkpoint_minutes=1e-9), store)
     assert [i for i, _ in RunDir(timed).checkpoints()] == [0, 1, 2, 3, 4]  # every iteration: the interval passed
 
 
@@ -208,7 +208,7 @@ def test_non_finite_losses_stop_training(solo8_motion, tmp_path, monkeypatch):
     store, motion_id = solo8_motion
     monkeypatch.setattr(PPO, "update", lambda self: {"surrogate": float("nan"), "value": 0.1})
     with pytest.raises(XferError, match="iteration 0: PPO losses are not finite .*surrogate nan"):
-        train(TrainRequest("solo8", motion_id, TINY, tmp_path / "nan"), store)
+        train(TrainRequest("solo8", [motion_id], TINY, tmp_path / "nan"), store)
     assert RunDir(tmp_path / "nan").metrics() == []
 
 
@@ -217,5 +217,5 @@ def test_a_pca_window_longer_than_every_motion_fails_before_the_run_folder(solo8
     task = with_overrides(TINY, {"pca.enabled": True, "pca.window": 100000})
     with pytest.raises(XferError, match=r"pca.window 100000: no reference motion is 100000 frames long: cannot fit the PCA "
                                         r"\(the longest retargeted motion of solo8 has \d+ frames\)"):
-        train(TrainRequest("solo8", motion_id, task, tmp_path / "pca"), store)
+        train(TrainRequest("solo8", [motion_id], task, tmp_path / "pca"), store)
     assert not (tmp_path / "pca").exists()

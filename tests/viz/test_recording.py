@@ -91,7 +91,7 @@ def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tiny_run, t
     assert data["/training/loss/surrogate"]["iteration"] == [0, 1]
     assert len(data["/simulated/base_pose"]["time"]) == 299 and "/source/go1" in data
     quiet = tmp_path / "quiet"
-    train(TrainRequest("solo8", motion_id, tiny_task(), quiet, record=False), store)
+    train(TrainRequest("solo8", [motion_id], tiny_task(), quiet, record=False), store)
     assert (quiet / "policy.pt").is_file() and not (quiet / "training.rrd").exists()
 
 
@@ -134,7 +134,7 @@ def test_serve_web_listens_on_this_machine_unless_told(solo8_motion, tmp_path, m
 def test_a_comparison_puts_each_method_in_its_lane_beside_open_loop(solo8_motion, tiny_run, tmp_path):
     store, motion_id = solo8_motion
     other = tmp_path / "other"
-    train(TrainRequest("solo8", motion_id, tiny_task(), other, seed=1, record=False), store)
+    train(TrainRequest("solo8", [motion_id], tiny_task(), other, seed=1, record=False), store)
     # a bench motion folder: the cells' results name the methods
     cells = tmp_path / "cells" / "solo8" / "trot"
     for method, run in (("PPO (mask)", tiny_run), ("PPO + PCA (mask)", other)):
@@ -158,7 +158,7 @@ def test_a_comparison_puts_each_method_in_its_lane_beside_open_loop(solo8_motion
     # runs of another reference are refused
     (ik_motion,) = retarget_many(store, "solo8", "ik", [store.row(motion_id)["parent_id"]])
     ik_run = tmp_path / "ik"
-    train(TrainRequest("solo8", ik_motion.motion_id, tiny_task(), ik_run, record=False), store)
+    train(TrainRequest("solo8", [ik_motion.motion_id], tiny_task(), ik_run, record=False), store)
     with pytest.raises(XferError, match="a comparison needs one robot and one reference"):
         record_comparison(store, [("a", cells / "ppo-mask" / "run"), ("b", ik_run)], tmp_path / "mixed.rrd")
     named = CliRunner().invoke(app, ["view", str(ik_run), motion_id, "--store", str(store.root)])

@@ -26,6 +26,10 @@ terminations:
   orientation_error_rad: 0.35  # Opt-Mimic's 2.5 sigma: tracking failures end the episode
   joint_rmse_rad: 0.25
 reference_state_init: true   # episodes start at random frames, feet on the floor
+motion_sampling:             # with several motions (`xfer train --motions`): which one each episode plays
+  kind: tracking_error       # weighted by each motion's running joint RMSE, so the worst tracked get the most practice
+  uniform_share: 0.3         # ... but this share of the draws stays uniform, so no motion is forgotten
+  smoothing: 0.01            # weight of each policy step in a motion's running joint RMSE
 pca:
   enabled: false             # --pca turns it on
   window: 16

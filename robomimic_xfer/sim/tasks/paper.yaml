@@ -26,6 +26,8 @@ terminations:
   orientation_error_rad: 1.0
   joint_rmse_rad: null
 reference_state_init: false  # the paper turned it off
+motion_sampling:             # the paper trains one motion per policy; with several (`xfer train --motions`), drawn
+  kind: uniform              # every motion equally often
 pca:
   enabled: false             # --pca turns it on
   window: 16
