@@ -3,9 +3,10 @@ description: >
   Go1 to Solo8, the paper's experiment (section IV): the SayTap trot forward, trot backward and bound forward
   episodes of the bundled sample (the sample has no bound backward) on Solo8, retargeted by the paper's DoF mask
   and by our foot-trajectory IK, played open loop and tracked by residual PPO policies: the default `faithful`
-  task (with and without the PCA motion reward) and, for comparison, the paper's own task (`--task paper`). One
-  training seed per cell on a fixed wall-clock budget, so the numbers are for these 2-core machines and a short
-  budget, not the paper's 80M steps.
+  task (with and without the PCA motion reward) and, for comparison, the paper's own task (`--task paper`); then
+  one generalist policy over all three motions, and leave-one-out policies trained on two motions and evaluated on
+  the third, each on the budget of one specialist. One training seed per cell on a fixed wall-clock budget, so the
+  numbers are for these 2-core machines and a short budget, not the paper's 80M steps.
 dataset: sample
 motions: [trot forward slowly, trot backward slowly, bound forward slowly]
 robots: [solo8]
@@ -16,6 +17,8 @@ methods:
   - {name: PPO + PCA (mask), retarget: mask, policy: ppo, pca: true}
   - {name: PPO (ik), retarget: ik, policy: ppo}
   - {name: PPO paper task (mask), retarget: mask, policy: ppo, task: paper}
+  - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
+  - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others}
 seeds: [0]
 budget:
   minutes: 6

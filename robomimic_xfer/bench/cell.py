@@ -1,5 +1,6 @@
-"""One cell of a suite as a plain, picklable job, and the function that runs it in a worker process (local pool or
-Ray): train when the method is PPO, evaluate under the protocol, write ``result.json`` into the cell's folder."""
+"""One cell of a suite as a plain, picklable job, and the function that runs cells in a worker process (local pool
+or Ray): train when the method is PPO (once for the cells that share a run: a generalist's), evaluate each under the
+protocol, write ``result.json`` into each cell's folder."""
 
 from __future__ import annotations
 
@@ -27,6 +28,7 @@ class CellJob:
     robot: str
     motion: str
     motion_id: str
+    train_motion_ids: list[str]  # the references the policy trains on (empty for open loop)
     method: dict  # the suite's Method, dumped
     seed: int | None  # None for open loop
     budget: dict | None  # the suite's Budget, dumped; None for open loop, which trains nothing
@@ -36,6 +38,7 @@ class CellJob:
     digest: str
     store: str
     folder: str
+    run_folder: str | None  # the training run (None for open loop); cells of one generalist share it
     threads: int
 
     def record(self) -> CellRecord:
@@ -43,16 +46,27 @@ class CellJob:
                           seed=self.seed, digest=self.digest)
 
 
-def cell_job(loaded: LoadedSuite, cell: Cell, motion_id: str, store: Path, out: Path, threads: int) -> CellJob:
-    """The job of ``cell`` on the reference ``motion_id``."""
+def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store: Path, out: Path, threads: int) -> CellJob:
+    """The job of ``cell``; ``references`` maps each suite motion's label to its reference id for the cell's robot and
+    retargeting."""
     spec = {
-        "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": motion_id,
+        "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": references[cell.motion],
+        "train_motion_ids": [references[label] for label in cell.training_motions(loaded.suite.motions)],
         "method": cell.method.model_dump(), "seed": cell.seed,
         "budget": loaded.suite.budget.model_dump() if cell.method.policy == "ppo" else None,
         "task": loaded.task(cell.method).model_dump(), "protocol": loaded.suite.protocol, "toolkit_version": __version__,
     }
     digest = hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
-    return CellJob(**spec, digest=digest, store=str(store), folder=str(out / "cells" / cell.key), threads=threads)
+    run_folder = None if cell.method.policy == "open-loop" else str(out / "cells" / cell.run_key / "run")
+    return CellJob(**spec, digest=digest, store=str(store), folder=str(out / "cells" / cell.key), run_folder=run_folder, threads=threads)
+
+
+def training_groups(jobs: list[CellJob]) -> list[list[CellJob]]:
+    """``jobs`` in units that run in one worker: the cells sharing a training run together, every other cell alone."""
+    groups: dict[str, list[CellJob]] = {}
+    for job in jobs:
+        groups.setdefault(job.run_folder or job.key, []).append(job)
+    return list(groups.values())
 
 
 def stored_result(folder: Path) -> EvalResult | None:
@@ -69,8 +83,9 @@ def finished_result(job: CellJob) -> EvalResult | None:
     return result if result is not None and result.cell is not None and result.cell.digest == job.digest else None
 
 
-def run_cell(job: CellJob) -> EvalResult:
-    """Train (PPO methods) and evaluate one cell; the result is also written to the cell's ``result.json``."""
+def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
+    """Train (PPO methods; once, into the run all of ``jobs`` share) and evaluate each cell; every result is also
+    written to its cell's ``result.json``."""
     import torch
 
     from ..evaluate import evaluate_open_loop, evaluate_run, load_protocol
@@ -79,22 +94,29 @@ def run_cell(job: CellJob) -> EvalResult:
     from ..store import MotionStore
     from ..train.runner import TrainRequest, train, with_budget
 
-    torch.set_num_threads(job.threads)
-    store, folder, method, budget = MotionStore(Path(job.store)), Path(job.folder), job.method, job.budget
-    protocol = load_protocol(**(job.protocol | {"threads": job.threads}))
-    task = TaskConfig.model_validate(job.task).model_copy(update={"threads": job.threads})
-    if method["policy"] == "open-loop":
-        result = evaluate_open_loop(store, job.robot, job.motion_id, protocol, task)
-    else:
+    first = jobs[0]
+    if len({job.run_folder for job in jobs}) > 1:
+        raise XferError(f"cells {', '.join(job.key for job in jobs)} do not share one training run")
+    torch.set_num_threads(first.threads)
+    store, method, budget = MotionStore(Path(first.store)), first.method, first.budget
+    protocol = load_protocol(**(first.protocol | {"threads": first.threads}))
+    task = TaskConfig.model_validate(first.task).model_copy(update={"threads": first.threads})
+    if method["policy"] == "ppo":
         task, budget_s = with_budget(task, budget["iterations"], budget["minutes"], budget["envs"])
         task = task.model_copy(update={"pca": task.pca.model_copy(update={"enabled": method["pca"]})})
-        run = folder / "run"
-        shutil.rmtree(run, ignore_errors=True)  # an interrupted cell starts again from scratch
-        train(TrainRequest(job.robot, job.motion_id, task, run, seed=job.seed, budget_s=budget_s), store)
-        result = evaluate_run(run, store, protocol)
-    result = result.model_copy(update={"replay": source_replay(store, job.motion_id), "cell": job.record()})
-    result.write(folder / RESULT_FILE)
-    return result
+        run = Path(first.run_folder)
+        shutil.rmtree(run, ignore_errors=True)  # an interrupted run starts again from scratch
+        train(TrainRequest(first.robot, first.train_motion_ids, task, run, seed=first.seed, budget_s=budget_s), store)
+    results = []
+    for job in jobs:
+        if method["policy"] == "open-loop":
+            result = evaluate_open_loop(store, job.robot, job.motion_id, protocol, task)
+        else:
+            result = evaluate_run(run, store, protocol, motion_id=job.motion_id)
+        result = result.model_copy(update={"replay": source_replay(store, job.motion_id), "cell": job.record()})
+        result.write(Path(job.folder) / RESULT_FILE)
+        results.append(result)
+    return results
 
 
 def method_of_run(run_dir: Path) -> str | None:

@@ -1,7 +1,8 @@
 """Where cells run: a local pool of processes (the default) or a Ray cluster (``pip install 'robomimic-xfer[ray]'``).
 
-Both call ``on_result(job, result)`` as each cell finishes and ``on_error(job, exception)`` when one fails; the
-other cells go on. With Ray, every node needs robomimic-xfer installed and the bench folder (store and cells) on a
+Both run units of cells (``cell.training_groups``: the cells that share one training run, run in one worker) and
+call ``on_result(job, result)`` as each cell finishes and ``on_error(job, exception)`` when its unit fails; the
+other units go on. With Ray, every node needs robomimic-xfer installed and the bench folder (store and cells) on a
 file system all of them see.
 """
 
@@ -17,31 +18,41 @@ from typing import Callable
 
 from ..errors import XferError
 from ..evaluate.result import EvalResult
-from .cell import CellJob, run_cell
+from .cell import CellJob, run_cells
 
 OnResult = Callable[[CellJob, EvalResult], None]
 OnError = Callable[[CellJob, BaseException], None]
 
 
-def run_local(jobs: list[CellJob], workers: int, on_result: OnResult, on_error: OnError) -> None:
+Unit = list[CellJob]
+
+
+def report(unit: Unit, results: list[EvalResult] | None, exc: BaseException | None, on_result: OnResult, on_error: OnError) -> None:
+    """Each cell of ``unit``: its result, or the unit's error."""
+    for index, job in enumerate(unit):
+        if exc is None:
+            on_result(job, results[index])
+        else:
+            on_error(job, exc)
+
+
+def run_local(units: list[Unit], workers: int, on_result: OnResult, on_error: OnError) -> None:
     """``workers`` processes (spawned, so each has its own MuJoCo and torch threads); one worker runs in-process."""
     if workers == 1:
-        for job in jobs:
+        for unit in units:
             try:
-                on_result(job, run_cell(job))
-            except Exception as exc:  # noqa: BLE001 - a failed cell is reported, the others still run
-                on_error(job, exc)
+                results, failure = run_cells(unit), None
+            except Exception as exc:  # noqa: BLE001 - a failed unit is reported, the others still run
+                results, failure = None, exc
+            report(unit, results, failure, on_result, on_error)
         return
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                              initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
-        futures = {pool.submit(run_cell, job): job for job in jobs}
+        futures = {pool.submit(run_cells, unit): unit for unit in units}
         try:
             for future in as_completed(futures):
                 exc = future.exception()
-                if exc is None:
-                    on_result(futures[future], future.result())
-                else:
-                    on_error(futures[future], exc)
+                report(futures[future], None if exc else future.result(), exc, on_result, on_error)
         except BaseException:
             pool.shutdown(wait=False, cancel_futures=True)
             raise
@@ -62,8 +73,8 @@ def die_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
-def run_ray(jobs: list[CellJob], address: str | None, on_result: OnResult, on_error: OnError, local_cpus: int) -> None:
-    """Each cell a Ray task asking for as many CPUs as it runs threads; ``address`` None starts a local Ray."""
+def run_ray(units: list[Unit], address: str | None, on_result: OnResult, on_error: OnError, local_cpus: int) -> None:
+    """Each unit a Ray task asking for as many CPUs as it runs threads; ``address`` None starts a local Ray."""
     try:
         import ray
     except ImportError:
@@ -73,15 +84,16 @@ def run_ray(jobs: list[CellJob], address: str | None, on_result: OnResult, on_er
         options = {"address": address} if address else {"num_cpus": local_cpus}
         ray.init(include_dashboard=False, log_to_driver=False, **options)
     try:
-        remote = ray.remote(run_cell)
-        pending = {remote.options(num_cpus=job.threads).remote(job): job for job in jobs}
+        remote = ray.remote(run_cells)
+        pending = {remote.options(num_cpus=unit[0].threads).remote(unit): unit for unit in units}
         while pending:
             (ready,), _ = ray.wait(list(pending), num_returns=1)
-            job = pending.pop(ready)
+            unit = pending.pop(ready)
             try:
-                on_result(job, ray.get(ready))
+                results, failure = ray.get(ready), None
             except ray.exceptions.RayTaskError as exc:
-                on_error(job, exc.cause if exc.cause is not None else exc)
+                results, failure = None, exc.cause if exc.cause is not None else exc
+            report(unit, results, failure, on_result, on_error)
     finally:
         if started:
             ray.shutdown()
@@ -89,18 +101,18 @@ def run_ray(jobs: list[CellJob], address: str | None, on_result: OnResult, on_er
 
 @dataclass(frozen=True)
 class Executor:
-    """A way to run cells: ``run(jobs, workers, threads_per_job, address, on_result, on_error)``."""
+    """A way to run cells: ``run(units, workers, threads_per_job, address, on_result, on_error)``."""
 
     name: str
     summary: str  # one line for help texts
-    run: Callable[[list[CellJob], int, int, "str | None", OnResult, OnError], None]
+    run: Callable[[list[Unit], int, int, "str | None", OnResult, OnError], None]
 
 
 EXECUTORS = {executor.name: executor for executor in (
     Executor("local", "a pool of processes on this machine",
-             lambda jobs, workers, threads, address, on_result, on_error: run_local(jobs, min(workers, max(1, len(jobs))), on_result, on_error)),
+             lambda units, workers, threads, address, on_result, on_error: run_local(units, min(workers, max(1, len(units))), on_result, on_error)),
     Executor("ray", "a Ray cluster, local unless --address; pip install 'robomimic-xfer[ray]'",
-             lambda jobs, workers, threads, address, on_result, on_error: run_ray(jobs, address, on_result, on_error, local_cpus=workers * threads)),
+             lambda units, workers, threads, address, on_result, on_error: run_ray(units, address, on_result, on_error, local_cpus=workers * threads)),
 )}
 
 

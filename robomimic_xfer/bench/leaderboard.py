@@ -70,7 +70,7 @@ def _cell_entry(result: EvalResult) -> dict:
     return {
         "key": cell.key, "robot": result.robot, "motion": cell.motion, "motion_id": result.motion_id,
         "method": cell.method["name"], "retarget": cell.method["retarget"], "policy": cell.method["policy"],
-        "pca": cell.method["pca"], "seed": cell.seed, "metrics": result.metrics,
+        "pca": cell.method["pca"], "train_on": cell.method.get("train_on", "motion"), "seed": cell.seed, "metrics": result.metrics,
         "training": None if result.training is None else result.training.model_dump(), "replay": result.replay,
         "worse_than_open_loop": result.worse_than_open_loop,
     }
@@ -97,6 +97,7 @@ def render_markdown(document: dict) -> str:
         f"scales {protocol['gain_scales']}, starting joints perturbed by {protocol['joint_noise_rad']} rad), terminations off. "
         "Metrics are defined in docs/metrics.md; the best value of each column is in bold.",
     ]
+    lines += _training_scope_notes(document["cells"])
     machines = sorted({_machine(entry["training"]) for entry in document["cells"] if entry["training"]})
     if machines:
         lines.append(f"Trained on: {'; '.join(machines)}.")
@@ -117,6 +118,14 @@ def render_markdown(document: dict) -> str:
             lines += ["", f"### {motion}", "", f"Reference forward speed {reference:.3f} m/s; references {ids}.{_replay_note(replay)}",
                       "", *_table(chosen, replay.get("scaled_forward_mps"))]
     return "\n".join(lines) + "\n"
+
+
+def _training_scope_notes(entries: list[dict]) -> list[str]:
+    """One line per method whose policies train on more than the motion they are evaluated on (``TRAIN_ON``)."""
+    from .suite import TRAIN_ON
+
+    scopes = dict.fromkeys((entry["method"], entry.get("train_on", "motion")) for entry in entries)
+    return [f"Rows `{method}`: {TRAIN_ON[scope]}, on the same budget as one specialist." for method, scope in scopes if scope != "motion"]
 
 
 def _replay_note(replay: dict | None) -> str:

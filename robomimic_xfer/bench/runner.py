@@ -1,9 +1,10 @@
 """``xfer bench``: prepare a suite's references, run its cells (skipping those already done), write its tables.
 
 The bench folder (default ``runs/bench/<suite>``) holds the suite's own motion store (``store/``) and one folder
-per cell (``cells/<robot>/<motion>/<method>[-seed<k>]/``: ``result.json`` and, for trained methods, the run).
-A cell whose ``result.json`` matches its current specification is done; any other cell runs again from scratch,
-so an interrupted bench resumes where it stopped.
+per cell (``cells/<robot>/<motion>/<method>[-seed<k>]/``: ``result.json`` and, for trained methods, the run; a
+generalist's cells share one run, ``cells/<robot>/_suite/<method>[-seed<k>]/run``). A cell whose ``result.json``
+matches its current specification is done; any other cell runs again from scratch (with every cell sharing its
+run, so one generalist's results all come from one policy), so an interrupted bench resumes where it stopped.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from ..retarget.pipeline import retarget_many
 from ..store import MotionStore
 from ..yaml_config import ConfigError
 from ..evaluate.result import EvalResult
-from .cell import CellJob, cell_job, finished_result
+from .cell import CellJob, cell_job, finished_result, training_groups
 from .executors import executor_named
 from .leaderboard import leaderboard_document, write_tables
 from .suite import LoadedSuite, cells
@@ -64,11 +65,12 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
     threads = max(1, cpus // workers)
     store = MotionStore(out / "store")
     references = prepare_references(loaded, store)
-    jobs = [cell_job(loaded, cell, references[(cell.robot, cell.method.retarget, cell.motion)], store.root, out, threads)
+    jobs = [cell_job(loaded, cell, {label: references[(cell.robot, cell.method.retarget, label)] for label in loaded.suite.motions},
+                     store.root, out, threads)
             for cell in cells(loaded.suite)]
     results = {job.key: finished_result(job) for job in jobs}
-    todo = [job for job in jobs if results[job.key] is None]
-    progress.planned(len(jobs), len(jobs) - len(todo))
+    todo = [group for group in training_groups(jobs) if any(results[job.key] is None for job in group)]
+    progress.planned(len(jobs), len(jobs) - sum(len(group) for group in todo))
     errors: list[str] = []
 
     def finished(job: CellJob, result: EvalResult) -> None:

@@ -17,6 +17,12 @@ from ..shipped import installed_copy, shipped_dir
 from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 LEADERBOARDS_DIR = shipped_dir("leaderboards")
+TRAIN_ON = {  # what a trained method's policies learn from, per robot and seed
+    "motion": "one policy per motion, trained on it (a specialist)",
+    "suite": "one policy over every motion of the suite (a generalist), evaluated on each",
+    "others": "one policy per motion over every other motion of the suite (leave one out: evaluated on the motion it never saw)",
+}
+SHARED_RUNS = "_suite"  # cells/<robot>/_suite/<method>: the run a generalist's cells share (no motion slug starts with _)
 
 
 class Method(StrictModel):
@@ -24,6 +30,7 @@ class Method(StrictModel):
     retarget: str  # how the Go1 reference becomes the target's: a name of RETARGET_METHODS
     policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
     pca: bool = False  # with ppo: add the PCA motion reward
+    train_on: Literal[tuple(TRAIN_ON)] = "motion"  # type: ignore[valid-type]  # with ppo: a name of TRAIN_ON
     task: str | None = None  # this method's task: a shipped task's name or a YAML relative to the suite (default: the suite's)
     overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
 
@@ -35,6 +42,12 @@ class Method(StrictModel):
         if value not in RETARGET_METHODS:
             raise ValueError(f"{value!r} is not a retargeting method; expected one of {', '.join(RETARGET_METHODS)}")
         return value
+
+    @model_validator(mode="after")
+    def _trains_to_choose(self) -> "Method":
+        if self.policy == "open-loop" and self.train_on != "motion":
+            raise ValueError(f"train_on {self.train_on!r}: an open-loop method trains nothing")
+        return self
 
 
 class Budget(StrictModel):
@@ -76,6 +89,9 @@ class Suite(StrictModel):
         names = [method.name for method in self.methods]
         if len(set(names)) != len(names) or len({slug(name) for name in names}) != len(names):
             raise ValueError(f"method names must be distinct (also as folder names): {names}")
+        lonely = [method.name for method in self.methods if method.train_on == "others" and len(self.motions) < 2]
+        if lonely:
+            raise ValueError(f"methods {lonely} train on the other motions (train_on: others): the suite needs two motions or more")
         return self
 
 
@@ -134,8 +150,23 @@ class Cell:
 
     @property
     def key(self) -> str:
-        seed = "" if self.seed is None else f"-seed{self.seed}"
-        return f"{slug(self.robot)}/{slug(self.motion)}/{slug(self.method.name)}{seed}"
+        return f"{slug(self.robot)}/{slug(self.motion)}/{self._method_seed}"
+
+    @property
+    def run_key(self) -> str:
+        """The folder (under ``cells/``) of the training run this cell evaluates: its own, or the one every cell of a
+        generalist (``train_on: suite``) shares."""
+        return f"{slug(self.robot)}/{SHARED_RUNS}/{self._method_seed}" if self.method.train_on == "suite" else self.key
+
+    @property
+    def _method_seed(self) -> str:
+        return slug(self.method.name) + ("" if self.seed is None else f"-seed{self.seed}")
+
+    def training_motions(self, motions: list[str]) -> list[str]:
+        """The labels among the suite's ``motions`` this cell's policy trains on (none for open loop)."""
+        if self.method.policy == "open-loop":
+            return []
+        return {"motion": [self.motion], "suite": list(motions), "others": [m for m in motions if m != self.motion]}[self.method.train_on]
 
 
 def slug(text: str) -> str:

@@ -16,6 +16,7 @@ from robomimic_xfer.bench.leaderboard import check_tables
 from robomimic_xfer.bench.runner import BenchProgress, run_suite
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
+from robomimic_xfer.evaluate.result import EvalResult
 from robomimic_xfer.yaml_config import ConfigError
 from tests.bench.conftest import write_suite
 
@@ -49,6 +50,32 @@ def test_local_pool_end_to_end_then_resume(tiny_suite, tmp_path):
     run_suite(write_suite(tmp_path, seeds=[1], methods=tiny_suite.suite.model_dump()["methods"][:1] + [
         {"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"}]), out, workers=1, progress=progress)
     assert seen["planned"] == (2, 1)  # the open-loop cell is the same; the PPO cell has another seed
+
+
+def test_generalist_and_leave_one_out_cells(tmp_path):
+    motions = ["trot forward slowly", "bound forward slowly"]
+    loaded = write_suite(tmp_path, motions=motions, methods=[
+        {"name": "generalist", "retarget": "mask", "policy": "ppo", "train_on": "suite"},
+        {"name": "leave one out", "retarget": "mask", "policy": "ppo", "train_on": "others"},
+    ])
+    out = tmp_path / "bench"
+    document = run_suite(loaded, out, workers=2)
+    cells = {(entry["motion"], entry["method"]): entry for entry in document["cells"]}
+    ids = {motion: cells[(motion, "generalist")]["motion_id"] for motion in motions}
+    shared = out / "cells" / "solo8" / "_suite" / "generalist-seed0" / "run"
+    for motion in motions:  # one generalist policy, evaluated on each motion it trained on
+        assert cells[(motion, "generalist")]["training"]["motion_ids"] == [ids[m] for m in motions]
+        result = EvalResult.read(out / "cells" / cells[(motion, "generalist")]["key"] / RESULT_FILE)
+        assert result.run_dir == str(shared) and result.motion_id == ids[motion]
+        (other,) = set(motions) - {motion}  # left out: trained on the other motion only, evaluated on this one
+        assert cells[(motion, "leave one out")]["training"]["motion_ids"] == [ids[other]]
+        assert cells[(motion, "leave one out")]["motion_id"] == ids[motion]
+    assert json.loads((shared / "config.json").read_text())["motion_ids"] == [ids[m] for m in motions]
+    # a generalist cell lost: both of its cells run again (one policy behind the row), the others stay
+    (out / "cells" / cells[(motions[1], "generalist")]["key"] / RESULT_FILE).unlink()
+    progress, seen = counting_progress()
+    run_suite(loaded, out, workers=1, progress=progress)
+    assert seen["planned"] == (4, 2) and sorted(seen["finished"]) == sorted(cells[(m, "generalist")]["key"] for m in motions)
 
 
 def test_local_ray_end_to_end(tmp_path):

@@ -63,7 +63,7 @@ def test_methods_name_their_task_and_overrides(tmp_path):
     paper, slow, faithful = (loaded.task(method) for method in loaded.suite.methods)
     assert paper.rewards.joint_error == "norm" and not paper.reference_state_init
     assert slow.ppo.gamma == 0.99 and faithful.ppo.gamma != 0.99 and slow.rewards == faithful.rewards
-    jobs = [cell_job(loaded, cell, "id", tmp_path / "store", tmp_path / "out", 1) for cell in cells(loaded.suite)]
+    jobs = [cell_job(loaded, cell, dict.fromkeys(loaded.suite.motions, "id"), tmp_path / "store", tmp_path / "out", 1) for cell in cells(loaded.suite)]
     assert len({job.digest for job in jobs}) == 3 and jobs[1].task["ppo"]["gamma"] == 0.99
     with pytest.raises(ConfigError, match=r"tiny.yaml: method 'x': task: .*ppo.gama: unknown task key"):
         write_suite(tmp_path, methods=[{"name": "x", "retarget": "mask", "policy": "ppo", "overrides": {"ppo.gama": 1}}])
