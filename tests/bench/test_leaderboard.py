@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from robomimic_xfer.bench.leaderboard import (
     SPEED_MARK, WORSE_MARK, check_tables, installed_versions, leaderboard_document, render_markdown, version_differences, write_tables,
 )
-from robomimic_xfer.bench.suite import cells
+from robomimic_xfer.bench.suite import TRAIN_ON, cells
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
 from robomimic_xfer.evaluate.result import EvalResult
@@ -71,6 +71,20 @@ def test_several_motions_get_a_mean_table(tmp_path):
     assert "Mean over the 2 motions." in markdown and "### bound forward slowly" in markdown
     mean_table = markdown.split("Mean over the 2 motions.")[1].split("###")[0]
     assert "| open loop (mask) | 25.0 |" in mean_table  # (20 + 30) / 2
+
+
+def test_methods_trained_on_other_motions_are_explained(tmp_path):
+    loaded = write_suite(tmp_path, motions=["trot forward slowly", "bound forward slowly"], methods=[
+        {"name": "open loop (mask)", "retarget": "mask", "policy": "open-loop"},
+        {"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"},
+        {"name": "generalist", "retarget": "mask", "policy": "ppo", "train_on": "suite"},
+        {"name": "left out", "retarget": "mask", "policy": "ppo", "train_on": "others"}])
+    document = leaderboard_document(loaded, typed(fake_results(loaded, {"open loop (mask)": 0.2, "PPO (mask)": 0.0,
+                                                                         "generalist": 0.01, "left out": 0.02})))
+    assert [entry["train_on"] for entry in document["cells"][:4]] == ["motion", "motion", "suite", "others"]
+    notes = [line for line in render_markdown(document).splitlines() if line.startswith("Rows `")]
+    assert notes == [f"Rows `generalist`: {TRAIN_ON['suite']}, on the same budget as one specialist.",
+                     f"Rows `left out`: {TRAIN_ON['others']}, on the same budget as one specialist."]
 
 
 def test_missing_cells_are_refused(tiny_suite):

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from robomimic_xfer.bench.cell import cell_job
-from robomimic_xfer.bench.suite import cells, list_suites, load_suite
+from robomimic_xfer.bench.cell import cell_job, training_groups
+from robomimic_xfer.bench.suite import TRAIN_ON, cells, list_suites, load_suite
 from robomimic_xfer.yaml_config import ConfigError
 
 from tests.bench.conftest import write_suite
@@ -42,6 +42,11 @@ def test_digest_follows_the_content(tmp_path):
      "method names must be distinct"),
     ({"protocol": {"seed": [1]}}, r"tiny.yaml: protocol: .*seed: Extra inputs"),
     ({"colour": "red"}, "tiny.yaml: colour: unknown key"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "open-loop", "train_on": "suite"}]},
+     r"methods.0: Value error, train_on 'suite': an open-loop method trains nothing"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "others"}]},
+     r"train on the other motions \(train_on: others\): the suite needs two motions or more"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "all"}]}, r"methods.0.train_on: Input should be 'motion', 'suite' or 'others'"),
 ])
 def test_bad_suites_are_named(tmp_path, changes, message):
     with pytest.raises(ConfigError, match=message):
@@ -69,3 +74,22 @@ def test_methods_name_their_task_and_overrides(tmp_path):
         write_suite(tmp_path, methods=[{"name": "x", "retarget": "mask", "policy": "ppo", "overrides": {"ppo.gama": 1}}])
     with pytest.raises(ConfigError, match=r"tiny.yaml: method 'x': task: no task 'fast'"):
         write_suite(tmp_path, methods=[{"name": "x", "retarget": "mask", "policy": "ppo", "task": "fast"}])
+
+
+def test_each_method_trains_on_its_motion_the_suite_or_the_others(tmp_path):
+    motions = ["trot forward slowly", "trot backward slowly", "bound forward slowly"]
+    loaded = write_suite(tmp_path, motions=motions, methods=[{"name": name, "retarget": "mask", "policy": "ppo", "train_on": name}
+                                                             for name in TRAIN_ON])
+    references = {label: f"id-{index}" for index, label in enumerate(motions)}
+    jobs = {(cell.motion, cell.method.train_on): cell_job(loaded, cell, references, tmp_path / "store", tmp_path / "out", 1)
+            for cell in cells(loaded.suite)}
+    for motion in motions:
+        assert jobs[(motion, "motion")].train_motion_ids == [references[motion]]
+        assert jobs[(motion, "suite")].train_motion_ids == list(references.values())
+        assert jobs[(motion, "others")].train_motion_ids == [references[m] for m in motions if m != motion]
+        assert jobs[(motion, "others")].run_folder == str(tmp_path / "out" / "cells" / jobs[(motion, "others")].key / "run")
+    shared = {jobs[(motion, "suite")].run_folder for motion in motions}
+    assert shared == {str(tmp_path / "out" / "cells" / "solo8" / "_suite" / "suite-seed0" / "run")}
+    units = training_groups(list(jobs.values()))  # the generalist's three cells run as one unit, every other cell alone
+    assert sorted(len(unit) for unit in units) == [1] * 6 + [3]
+    assert len({job.digest for job in jobs.values()}) == len(jobs)

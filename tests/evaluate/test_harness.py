@@ -67,12 +67,36 @@ def test_trained_run_reports_training_and_cli_writes_json(solo8_motion, tiny_run
     assert json.loads(baseline.read_text())["subject"] == "open-loop"
 
 
+def test_a_run_plays_motions_it_never_trained_on(solo8_motion, tiny_run, tmp_path):
+    from robomimic_xfer.retarget.pipeline import retarget_many
+    from robomimic_xfer.train.runner import TrainRequest, train
+    from tests.conftest import tiny_task
+
+    store, trot = solo8_motion
+    raw = store.catalog(stage="raw")
+    (bound,) = retarget_many(store, "solo8", "mask", [raw[raw["label"] == "bound forward slowly"]["motion_id"].iloc[0]])
+    unseen = evaluate_run(tiny_run, store, SHORT, motion_id=bound.motion_id[:24])  # a unique prefix names it too
+    assert unseen.motion_id == bound.motion_id and unseen.training.motion_ids == [trot]
+    assert unseen.metrics["reference_forward_mps"] == evaluate_open_loop(store, "solo8", bound.motion_id, SHORT).metrics["reference_forward_mps"]
+    both = tmp_path / "both"
+    train(TrainRequest("solo8", [trot, bound.motion_id], tiny_task(), both, record=False), store)
+    with pytest.raises(XferError, match=r"trained one policy on 2 motions .*name the motion to play \(--motion ID"):
+        evaluate_run(both, store, SHORT)
+    runner = CliRunner()
+    outcome = runner.invoke(app, ["eval", str(both), "--motion", bound.motion_id, "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output
+    written = EvalResult.read(both / f"eval-{bound.motion_id}.json")
+    assert written.motion_id == bound.motion_id and written.training.motion_ids == [trot, bound.motion_id]
+    with pytest.raises(XferError, match="expected a motion retargeted for solo8"):
+        evaluate_run(both, store, SHORT, motion_id=raw["motion_id"].iloc[0])
+
+
 def test_bad_runs_and_requests_are_named(solo8_motion, tmp_path):
     store, _ = solo8_motion
     with pytest.raises(XferError, match="not a run directory"):
         evaluate_run(tmp_path, store, SHORT)
     (tmp_path / "config.json").write_text('{"robot": "solo8"}')
-    with pytest.raises(XferError, match="config.json: missing robot_yaml, motion_id, task"):
+    with pytest.raises(XferError, match="config.json: missing robot_yaml, motion_ids, task"):
         evaluate_run(tmp_path, store, SHORT)
     bad = tmp_path / "bad.yaml"
     bad.write_text("seeds: []\njoint_noise_rad: 0.02\ngain_scales: [1.0]\nfall_height_fraction: 0.5\nfall_tilt_rad: 1.0\nextra: 1\n")

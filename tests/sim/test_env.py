@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
@@ -10,6 +12,7 @@ from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_motion
 from robomimic_xfer.robots import load_sim_model
 from robomimic_xfer.sim.env import RESET_FOOT_MARGIN_M, TERMINATIONS, ImitationEnv
+from robomimic_xfer.sim.library import FIELDS, MotionLibrary
 from robomimic_xfer.sim.pca import fit_motion_pca, motion_features
 from robomimic_xfer.sim.reference import reference_from_motion
 from robomimic_xfer.sim.task import load_task
@@ -157,3 +160,44 @@ def test_pca_term_comes_every_window(trot):
     values = [env.step(np.zeros((2, env.num_actions)))[3].terms["pca"][0] for _ in range(32)]
     nonzero = [i for i, value in enumerate(values) if value > 0]
     assert nonzero and all(i % 16 == 15 for i in nonzero) and max(values) <= 1.0
+
+
+def _cut(reference, frames: int, lift: float = 0.0):
+    """Another motion made of ``reference``'s first ``frames``, its joint angles raised by ``lift`` rad."""
+    arrays = {name: getattr(reference, name)[:frames] for name in FIELDS}
+    arrays["joint_pos"] = arrays["joint_pos"] + lift
+    return dataclasses.replace(reference, motion_id=f"{reference.motion_id}-first-{frames}", **arrays)
+
+
+def test_several_motions_each_copy_tracks_its_own(trot):
+    """A library of the trot and a shorter copy of it lifted by 0.05 rad: each copy observes, is rewarded against and
+    times out on the motion it was dealt."""
+    sim, long = _reference(trot, "solo8")
+    short = _cut(long, 60, lift=0.05)
+    task = TASK.model_copy(update={"reference_state_init": False, "terminations": TASK.terminations.off(),
+                                   "motion_sampling": TASK.motion_sampling.model_copy(update={"kind": "uniform"})})
+    env = ImitationEnv(sim, MotionLibrary.of([long, short]), task, envs=8, seed=2)
+    assert set(env.motion.tolist()) == {0, 1} and env.max_episode_length == long.frames - 1
+    dof, frames = sim.morphology.dof, TASK.observation.reference_frames
+    upcoming = env.observations()[0][:, -frames * (dof + 4):]
+    for copy, motion in enumerate(env.motion):  # each copy's window is its own motion's first frames
+        expected = (long, short)[motion].joint_pos[:frames].ravel()
+        np.testing.assert_allclose(upcoming[copy, : frames * dof], expected)
+        start = env.states[copy, env.batch.qpos][sim.qpos_index]
+        np.testing.assert_allclose(start, (long, short)[motion].joint_pos[0], atol=0.02)  # settled in its own first pose
+    dealt = env.motion.copy()
+    for step in range(short.frames - 1):
+        _, terminated, time_outs, info = env.step(np.zeros((8, env.num_actions)))
+        assert not terminated.any() and (info.motion == dealt).all()
+    assert time_outs.tolist() == (dealt == 1).tolist()  # the short motion's copies end, the long one's go on
+    assert (env.index[dealt == 0] == short.frames - 1).all() and (env.index[dealt == 1] == 0).all()
+    env.batch.close()
+
+
+def test_reference_state_init_draws_frames_within_each_motion(trot):
+    sim, long = _reference(trot, "solo8")
+    short = _cut(long, 20)
+    env = ImitationEnv(sim, MotionLibrary.of([long, short]), TASK.model_copy(update={"reference_state_init": True}), envs=32, seed=4)
+    assert (env.index < env.episode_lengths[env.motion]).all() and env.index[env.motion == 0].max() > 20
+    np.testing.assert_allclose(env.states[:, env.batch.qpos][:, sim.qpos_index], env.library.joint_pos[env.motion, env.index])
+    env.batch.close()

@@ -20,6 +20,7 @@ from robomimic_xfer.evaluate.harness import training_summary
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.run_dir import RunDir
 from robomimic_xfer.sim.task import load_task, task_path, with_overrides
+from robomimic_xfer.store.selection import select_motions
 from robomimic_xfer.train.runner import UNBOUNDED_ITERATIONS, TrainingInterrupted, TrainRequest, train, with_budget
 from robomimic_xfer.yaml_config import ConfigError
 from tests.conftest import tiny_task
@@ -71,6 +72,34 @@ def test_train_command_retargets_first_and_writes_a_run(solo8_motion, tmp_path):
                                       "--run-dir", str(tmp_path / "cli-run"), "--store", str(store.root)])
     assert result.exit_code == 0, result.output
     assert (tmp_path / "cli-run" / "policy.pt").exists() and "trained solo8" in result.output
+
+
+def test_motions_name_all_a_list_or_a_label_of_one_retargeting(solo8_motion, tmp_path):
+    store, trot = solo8_motion
+    raw = store.catalog(stage="raw")
+    bound_raw = raw[raw["label"] == "bound forward slowly"]["motion_id"].iloc[0]
+    (bound,) = retarget_many(store, "solo8", "mask", [bound_raw])
+    (ik,) = retarget_many(store, "solo8", "ik", [bound_raw])
+    assert select_motions(store, "solo8", "all", "mask") == [trot, bound.motion_id]  # the ik copy is another method's
+    assert select_motions(store, "solo8", "label:BOUND", "ik") == [ik.motion_id]
+    assert select_motions(store, "solo8", f" {bound.motion_id[:20]}, {trot},{trot}", "mask") == [bound.motion_id, trot]
+    with pytest.raises(XferError, match="no motion retargeted for solo8 by mask .* matches"):
+        select_motions(store, "solo8", "label:moonwalk", "mask")
+    with pytest.raises(XferError, match="expected all, a comma list"):
+        select_motions(store, "solo8", " , ", "mask")
+    runner = CliRunner()
+    result = runner.invoke(app, ["train", "--robot", "solo8", "--motions", "label:trot,bound", "--store", str(store.root)])
+    assert result.exit_code == 1 and "no motion retargeted" in str(result.exception)
+    result = runner.invoke(app, ["train", "--robot", "solo8", "--motion", trot, "--motions", "all", "--store", str(store.root)])
+    assert result.exit_code == 1 and "give --motion ID (one motion) or --motions" in str(result.exception)
+    run = tmp_path / "generalist"
+    result = runner.invoke(app, ["train", "--robot", "solo8", "--motions", "all", "--iterations", "1", "--envs", "4",
+                                 "--no-record", "--run-dir", str(run), "--store", str(store.root)])
+    assert result.exit_code == 0, result.output
+    assert RunDir(run).read_config()["motion_ids"] == [trot, bound.motion_id]
+    line = RunDir(run).metrics()[-1]  # each motion's share of the draws and its running error are logged
+    assert sum(line[f"sampling/{motion_id}"] for motion_id in (trot, bound.motion_id)) == pytest.approx(1.0)
+    assert line[f"motion_rmse_rad/{bound.motion_id}"] > 0
 
 
 def test_minutes_alone_train_for_that_long_and_with_iterations_whichever_comes_first():
