@@ -385,6 +385,7 @@ def bench(
 @app.command()
 def view(
     motion_id_or_run_dir: Annotated[list[str], typer.Argument(metavar="MOTION_ID_OR_RUN_DIR...", help="A retargeted motion id, a run directory of `xfer train`, several run directories of one robot and reference (compared side by side with the open-loop playback), or a bench motion folder (cells/<robot>/<motion>: its trained cells compared).", show_default=False)],
+    motion: Annotated[Optional[str], typer.Option(help="With run directories: the retargeted motion to play them on (default: the one each trained on; a run on several motions needs it).", show_default=False)] = None,
     save: Annotated[Optional[Path], typer.Option(help="Write the recording here and do not open a viewer.", show_default=False)] = None,
     serve_web: Annotated[bool, typer.Option("--serve-web", help="Serve the recording to a browser (blocks until Ctrl-C).")] = False,
     bind: Annotated[str, typer.Option(help="With --serve-web: the address to listen on; 0.0.0.0 (or ::) serves every network interface.")] = "127.0.0.1",
@@ -413,12 +414,13 @@ def view(
         for name in other:
             err.print(f"left out {name}: it trained on another reference", highlight=False)
     target = targets[0]
+    motion = motion and motion_store.row(motion)["motion_id"]
     with err.status(f"recording {', '.join(targets)}"):
         if runs is not None:
-            motion_id = RunDir(runs[0][1]).read_config()["motion_ids"][0]
-            path = record_comparison(motion_store, runs, save or Path("runs") / "view" / f"compare-{motion_id}.rrd")
+            motion_id = motion or RunDir(runs[0][1]).read_config()["motion_ids"][0]
+            path = record_comparison(motion_store, runs, save or Path("runs") / "view" / f"compare-{motion_id}.rrd", motion)
         elif Path(target).is_dir():
-            path = record_run(motion_store, Path(target), save or Path(target) / "view.rrd")
+            path = record_run(motion_store, Path(target), save or Path(target) / ("view.rrd" if motion is None else f"view-{motion}.rrd"), motion)
         else:
             path = record_motion(motion_store, target, save or Path("runs") / "view" / f"{motion_store.row(target)['motion_id']}.rrd")
     out.print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)", highlight=False, soft_wrap=True)

@@ -51,16 +51,17 @@ def record_motion(store: MotionStore, motion_id: str, path: Path) -> Path:
     return _record(path, store, row["motion_id"], row["robot"], [Lane("open loop")])
 
 
-def record_run(store: MotionStore, run_dir: Path, path: Path) -> Path:
-    """A trained run: source, reference, the policy on the target, and the run's training curves."""
-    subject = run_subject(run_dir)
+def record_run(store: MotionStore, run_dir: Path, path: Path, motion_id: str | None = None) -> Path:
+    """A trained run: source, reference, the policy on the target (on ``motion_id``, default the run's motion), and
+    the run's training curves."""
+    subject = run_subject(run_dir, motion_id=motion_id)
     return _record(path, store, subject.motion_id, subject.robot, [Lane(f"policy of {run_dir}", subject)])
 
 
-def record_comparison(store: MotionStore, runs: list[tuple[str, Path]], path: Path) -> Path:
+def record_comparison(store: MotionStore, runs: list[tuple[str, Path]], path: Path, motion_id: str | None = None) -> Path:
     """Several runs (name, run directory) of one robot and reference side by side, each in its own lane after the
-    open-loop playback."""
-    subjects = [run_subject(run_dir) for _, run_dir in runs]
+    open-loop playback; ``motion_id`` plays them all on that motion (default: each run's own)."""
+    subjects = [run_subject(run_dir, motion_id=motion_id) for _, run_dir in runs]
     first = subjects[0]
     for subject in subjects[1:]:
         if (subject.config["robot"], subject.motion_id) != (first.config["robot"], first.motion_id):

@@ -90,6 +90,9 @@ def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tiny_run, t
     data = read_recording(record_run(store, run, tmp_path / "run.rrd"))
     assert data["/training/loss/surrogate"]["iteration"] == [0, 1]
     assert len(data["/simulated/base_pose"]["time"]) == 299 and "/source/go1" in data
+    outcome = CliRunner().invoke(app, ["view", str(run), "--motion", motion_id[:24], "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output  # a run played on a motion named by a prefix of its id
+    assert (run / f"view-{motion_id}.rrd").is_file()
     quiet = tmp_path / "quiet"
     train(TrainRequest("solo8", [motion_id], tiny_task(), quiet, record=False), store)
     assert (quiet / "policy.pt").is_file() and not (quiet / "training.rrd").exists()
