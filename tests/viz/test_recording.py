@@ -82,8 +82,10 @@ def test_motion_recording_shows_source_reference_and_open_loop_side_by_side(solo
     assert data["/simulated/label"]["Points3D:labels"][0][0].startswith("simulated: solo8")
 
 
-def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tiny_run, tmp_path):
+def test_training_is_recorded_live_and_in_the_run_view(solo8_motion, tiny_run, tmp_path, monkeypatch):
     store, motion_id = solo8_motion
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     run = tiny_run
     live = read_recording(run / "training.rrd")
     assert live["/training/track/contact_match"]["iteration"] == [0, 1]
