@@ -31,6 +31,10 @@ def metrics_table(result: EvalResult) -> Table:
     if result.training is not None:
         table.add_row("training time", f"{result.training.wall_s / 60:.1f}", "min")
         table.add_row("training steps", f"{result.training.env_steps:,}", "policy steps")
+        trained = result.training.motion_ids
+        if trained and trained != [result.motion_id]:
+            seen = "among them" if result.motion_id in trained else "not among them"
+            table.add_row("trained on", f"{len(trained)}", f"motions, this one {seen}")
     return table
 
 

@@ -85,6 +85,7 @@ def test_a_run_plays_motions_it_never_trained_on(solo8_motion, tiny_run, tmp_pat
     runner = CliRunner()
     outcome = runner.invoke(app, ["eval", str(both), "--motion", bound.motion_id, "--store", str(store.root)])
     assert outcome.exit_code == 0, outcome.output
+    assert "trained on" in outcome.output and "motions, this one among them" in outcome.output
     written = EvalResult.read(both / f"eval-{bound.motion_id}.json")
     assert written.motion_id == bound.motion_id and written.training.motion_ids == [trot, bound.motion_id]
     with pytest.raises(XferError, match="expected a motion retargeted for solo8"):
