@@ -7,8 +7,8 @@ state initialisation, from a random frame.
 Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): reference angles plus
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
 in C threads under the robot's PD (eq. 2). Observations (eq. 3): base quaternion, joint angles, joint velocities,
-cos and sin of 2 pi i / T (T: the episode's motion's last frame), then the joint targets and foot contacts of the next ``observation.reference_frames``
-reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
+cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
+the next ``observation.reference_frames`` reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
 joint error), each logged by cause; ended copies restart by themselves.
