@@ -105,8 +105,10 @@ class LoadedSuite:
     @property
     def digest(self) -> str:
         """A hash of the suite's content and of the tasks its methods resolve to: tables made from another content,
-        or under a task that has changed since, are stale."""
-        content = {"suite": self.suite.model_dump(), "tasks": [self.task(method).model_dump() for method in self.suite.methods]}
+        or under a task that has changed since, are stale. Keys at their schema defaults are left out, so a key added
+        to the schema with a default that keeps the old behaviour leaves the tables current."""
+        content = {"suite": self.suite.model_dump(exclude_defaults=True),
+                   "tasks": [self.task(method).model_dump(exclude_defaults=True) for method in self.suite.methods]}
         return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()[:16]
 
     def task_path(self, method: Method) -> Path:
