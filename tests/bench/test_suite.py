@@ -34,7 +34,7 @@ def test_digest_follows_the_content(tmp_path):
     assert write_suite(tmp_path).digest == first.digest
     assert write_suite(tmp_path, seeds=[0, 1]).digest != first.digest
     methods = first.suite.model_dump()["methods"]
-    spelled = [method | {"train_on": "motion", "pca": False} for method in methods]
+    spelled = [method | {"train_on": "motion", "task": None} for method in methods]
     assert write_suite(tmp_path, methods=spelled).digest == first.digest  # keys at their defaults change nothing
     changed = [method | {"overrides": {"motion_sampling.kind": "uniform"}} for method in methods]
     assert write_suite(tmp_path, methods=changed).digest != first.digest
