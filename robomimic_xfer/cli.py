@@ -408,11 +408,12 @@ def view(
             raise XferError(f"{', '.join(missing)}: not run directories; several targets must all be runs of `xfer train`")
         runs = [(method_of_run(Path(target)) or Path(target).name, Path(target)) for target in targets]
     elif Path(targets[0]).is_dir() and not RunDir(Path(targets[0])).is_run():
-        runs, other = motion_cells(Path(targets[0]))
+        runs, other, played = motion_cells(Path(targets[0]))
         if not runs:
             raise XferError(f"{targets[0]}: neither a run directory nor a bench motion folder with trained cells")
         for name in other:
-            err.print(f"left out {name}: it trained on another reference", highlight=False)
+            err.print(f"left out {name}: it played another reference", highlight=False)
+        motion = motion or played
     target = targets[0]
     motion = motion and motion_store.row(motion)["motion_id"]
     with err.status(f"recording {', '.join(targets)}"):

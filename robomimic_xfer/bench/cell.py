@@ -13,7 +13,7 @@ from pathlib import Path
 from .. import __version__
 from ..errors import XferError
 from ..evaluate.result import CellRecord, EvalResult
-from .suite import Cell, LoadedSuite
+from .suite import SHARED_RUNS, Cell, LoadedSuite
 
 RESULT_FILE = "result.json"
 
@@ -126,16 +126,19 @@ def method_of_run(run_dir: Path) -> str | None:
     return None if result is None or result.cell is None else result.cell.method.get("name")
 
 
-def motion_cells(folder: Path) -> tuple[list[tuple[str, Path]], list[str]]:
-    """A bench motion folder's trained cells on its most common reference, as (method, run directory), and the
-    methods left out because they trained on another reference (another retargeting)."""
+def motion_cells(folder: Path) -> tuple[list[tuple[str, Path]], list[str], str | None]:
+    """A bench motion folder's trained cells on its most common reference, as (method, run directory: the cell's own
+    or the generalist run it shares), the methods left out because they played another reference (another
+    retargeting), and that common reference's id (None when the folder has no trained cell)."""
     found = []
     for cell in sorted(path.parent for path in folder.glob(f"*/{RESULT_FILE}")):
         result = stored_result(cell)
-        if result is not None and result.cell is not None and (cell / "run").is_dir():
-            found.append((result.cell.method["name"], cell / "run", result.motion_id))
+        run = next((run for run in (cell / "run", cell.parent.parent / SHARED_RUNS / cell.name / "run") if run.is_dir()), None)
+        if result is not None and result.cell is not None and run is not None:
+            found.append((result.cell.method["name"], run, result.motion_id))
     if not found:
-        return [], []
+        return [], [], None
     motion_ids = [motion_id for _, _, motion_id in found]
     common = max(dict.fromkeys(motion_ids), key=motion_ids.count)
-    return [(name, run) for name, run, motion_id in found if motion_id == common], [name for name, _, motion_id in found if motion_id != common]
+    return ([(name, run) for name, run, motion_id in found if motion_id == common],
+            [name for name, _, motion_id in found if motion_id != common], common)

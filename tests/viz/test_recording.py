@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from robomimic_xfer.bench.cell import RESULT_FILE
+from robomimic_xfer.bench.cell import RESULT_FILE, motion_cells
+from robomimic_xfer.bench.suite import SHARED_RUNS
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.motion import slugify
@@ -168,3 +169,23 @@ def test_a_comparison_puts_each_method_in_its_lane_beside_open_loop(solo8_motion
         record_comparison(store, [("a", cells / "ppo-mask" / "run"), ("b", ik_run)], tmp_path / "mixed.rrd")
     named = CliRunner().invoke(app, ["view", str(ik_run), motion_id, "--store", str(store.root)])
     assert named.exit_code == 1 and f"{motion_id}: not run directories" in str(named.exception)
+
+
+def test_a_bench_folder_comparison_plays_a_generalist_on_the_folders_motion(solo8_motion, tiny_run, tmp_path):
+    store, motion_id = solo8_motion
+    (ik_motion,) = retarget_many(store, "solo8", "ik", [store.row(motion_id)["parent_id"]])
+    shared = tmp_path / "cells" / "solo8" / SHARED_RUNS / "generalist" / "run"  # where a generalist's run lives
+    train(TrainRequest("solo8", [ik_motion.motion_id, motion_id], tiny_task(), shared, record=False), store)
+    cells = tmp_path / "cells" / "solo8" / "trot"
+    for method, run in (("PPO (mask)", tiny_run), ("generalist", None)):
+        cell = cells / slugify(method)
+        cell.mkdir(parents=True)
+        if run is not None:
+            run.rename(cell / "run")
+        cell_result(motion_id, method).write(cell / RESULT_FILE)
+    runs, left_out, played = motion_cells(cells)
+    assert runs == [("generalist", shared), ("PPO (mask)", cells / "ppo-mask" / "run")] and left_out == [] and played == motion_id
+    outcome = CliRunner().invoke(app, ["view", str(cells), "--save", str(tmp_path / "compare.rrd"), "--store", str(store.root)])
+    assert outcome.exit_code == 0, outcome.output  # the generalist, trained on two motions, plays the folder's
+    data = read_recording(tmp_path / "compare.rrd")
+    assert all(f"/simulated/{lane}/base_pose" in data for lane in ("open-loop", "generalist", "ppo-mask"))
