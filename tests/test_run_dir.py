@@ -86,5 +86,5 @@ def test_run_config_errors_name_the_file(tmp_path):
     with pytest.raises(XferError, match="config.json: expected a JSON object"):
         run.read_config()
     run.config_path.write_text('{"robot": "solo8"}')
-    with pytest.raises(XferError, match="config.json: missing robot_yaml, motion_id, task"):
+    with pytest.raises(XferError, match="config.json: missing robot_yaml, motion_ids, task"):
         run.read_config()

@@ -87,7 +87,7 @@ def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
         iterations=int(lines[-1]["iteration"]) + 1,
         env_steps=int(lines[-1]["env_steps"]),
         machine=config.get("machine", {}),
-        motion_ids=config["motion_ids"],
+        motion_ids=config.get("motion_ids", []),
     )
 
 

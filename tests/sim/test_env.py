@@ -183,8 +183,9 @@ def test_several_motions_each_copy_tracks_its_own(trot):
     for copy, motion in enumerate(env.motion):  # each copy's window is its own motion's first frames
         expected = (long, short)[motion].joint_pos[:frames].ravel()
         np.testing.assert_allclose(upcoming[copy, : frames * dof], expected)
-        start = env.states[copy, env.batch.qpos][sim.qpos_index]
-        np.testing.assert_allclose(start, (long, short)[motion].joint_pos[0], atol=0.02)  # settled in its own first pose
+        np.testing.assert_array_equal(env.states[copy], env.initial_states[motion])  # settled in its own first pose
+    settled = env.initial_states[:, env.batch.qpos][:, sim.qpos_index]
+    assert np.abs(settled[1] - settled[0]).mean() > 0.02  # the lifted first pose settles elsewhere
     dealt = env.motion.copy()
     for step in range(short.frames - 1):
         _, terminated, time_outs, info = env.step(np.zeros((8, env.num_actions)))
