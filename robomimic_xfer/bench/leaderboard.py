@@ -12,7 +12,7 @@ from ..evaluate.metrics import METRIC_BY_KEY
 from ..evaluate.report import format_metric
 from ..evaluate.result import EvalResult
 from ..atomic import write_text_atomic
-from .suite import LoadedSuite, cells
+from .suite import TRAIN_ON, LoadedSuite, cells
 
 VERSIONED = ("robomimic-xfer", "mujoco", "torch", "rsl-rl-lib", "numpy", "pin", "example-robot-data-loaders")  # what moves the numbers
 
@@ -122,8 +122,6 @@ def render_markdown(document: dict) -> str:
 
 def _training_scope_notes(entries: list[dict]) -> list[str]:
     """One line per method whose policies train on more than the motion they are evaluated on (``TRAIN_ON``)."""
-    from .suite import TRAIN_ON
-
     scopes = dict.fromkeys((entry["method"], entry.get("train_on", "motion")) for entry in entries)
     return [f"Rows `{method}`: {TRAIN_ON[scope]}, on the same budget as one specialist." for method, scope in scopes if scope != "motion"]
 

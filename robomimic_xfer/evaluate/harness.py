@@ -29,7 +29,7 @@ from .result import EvalResult, TrainingSummary
 @dataclass(frozen=True)
 class RunSubject:
     """A run directory's policy on one motion: robot (name or YAML path), the motion it plays, the task, the
-    exported policy, and the motions it trained on."""
+    exported policy (``config["motion_ids"]``: the motions it trained on)."""
 
     run_dir: Path
     config: dict
@@ -37,10 +37,6 @@ class RunSubject:
     motion_id: str
     task: TaskConfig
     policy: Policy
-
-    @property
-    def trained_motions(self) -> list[str]:
-        return self.config["motion_ids"]
 
 
 def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None,

@@ -6,7 +6,7 @@ Frames past a motion's end repeat its last frame, so any (motion, frame) index i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Sequence
 
 import numpy as np
@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import XferError
 from .reference import Reference
 
-FIELDS = ("joint_pos", "joint_vel", "base_pos", "base_quat", "base_lin_vel", "base_ang_vel", "contacts")
+FIELDS = tuple(field.name for field in fields(Reference) if field.name not in ("motion_id", "fps"))  # the per-frame arrays
 
 
 @dataclass(frozen=True)

@@ -40,6 +40,7 @@ class MotionSampler:
     def observe(self, motions: np.ndarray, joint_error: np.ndarray) -> None:
         """Fold one policy step's per-copy joint RMSE (rad) into each tracked motion's running mean (an exponential
         average with weight ``smoothing`` per step on the motion's mean over its copies)."""
-        for motion in np.unique(motions):
-            mean = float(joint_error[motions == motion].mean())
-            self.errors[motion] += self.smoothing * (mean - self.errors[motion])
+        counts = np.bincount(motions, minlength=len(self.errors))
+        tracked = counts > 0
+        means = np.bincount(motions, weights=joint_error, minlength=len(self.errors))[tracked] / counts[tracked]
+        self.errors[tracked] += self.smoothing * (means - self.errors[tracked])

@@ -47,9 +47,9 @@ class RslImitationEnv(VecEnv):
         library = self.env.library
         if library.motions > 1:  # a generalist: each motion's share of the draws and its running joint RMSE
             sampler = self.env.sampler
-            for index, motion_id in enumerate(library.motion_ids):
-                log[f"sampling/{motion_id}"] = float(sampler.probabilities[index])
-                log[f"motion_rmse_rad/{motion_id}"] = float(sampler.errors[index])
+            for motion_id, share, error in zip(library.motion_ids, sampler.probabilities, sampler.errors):
+                log[f"sampling/{motion_id}"] = float(share)
+                log[f"motion_rmse_rad/{motion_id}"] = float(error)
         for key, value in log.items():
             self.stats.setdefault(key, []).append(value)
         dones = torch.as_tensor(ended)
