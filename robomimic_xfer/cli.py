@@ -15,7 +15,9 @@ from . import __version__
 from .canonical import STAGES
 from .bench.executors import EXECUTORS, executor_named
 from .errors import XferError
+from .evaluate.engines import DEFAULT_ENGINE, ENGINES
 from .evaluate.policies import POLICY_FORMATS
+from .evaluate.protocol import DEFAULT_PROTOCOL_NAME, shipped_protocols
 from .export import EXPORT_FORMATS
 from .lerobot_layout import WRITABLE_VERSIONS, check_new_folder
 from .loaders import LOADERS
@@ -281,7 +283,8 @@ def eval_(
     robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot.", show_default=False)] = None,
     motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not). With RUN_DIR: the retargeted motion to play (default: the one it trained on; a run on several motions needs it).", show_default=False)] = None,
     method: Annotated[str, typer.Option(help=f"With --baseline, when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
-    protocol: Annotated[Optional[Path], typer.Option(help="Protocol YAML (default: the shipped protocol, docs/metrics.md).", show_default=False)] = None,
+    protocol: Annotated[Optional[str], typer.Option(metavar="NAME|YAML", help=f"A shipped protocol ({', '.join(shipped_protocols())}; default {DEFAULT_PROTOCOL_NAME}; robustness adds a sweep over friction, payload, latency, motor strength and pushes) or a protocol YAML path (docs/metrics.md).", show_default=False)] = None,
+    engine: Annotated[str, typer.Option(help="The simulator that plays the rollouts: " + "; ".join(f"{e.name} ({e.summary})" for e in ENGINES.values()) + ".")] = DEFAULT_ENGINE,
     output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
     policy: Annotated[str, typer.Option("--policy", help=f"Which exported policy file of RUN_DIR to run: {', '.join(POLICY_FORMATS)}.")] = "torchscript",
     export_rollouts: Annotated[Optional[Path], typer.Option("--export-rollouts", help="Also write the rollouts to this new folder as a LeRobot dataset.", show_default=False)] = None,
@@ -289,7 +292,8 @@ def eval_(
 ) -> None:
     """Score a trained run, or the open-loop baseline, on its reference under the fixed protocol; write a JSON result."""
     from .evaluate import evaluate_open_loop, evaluate_run, load_protocol
-    from .evaluate.report import metrics_table, open_loop_warning
+    from .evaluate.report import metrics_table, open_loop_warning, robustness_table
+    from .evaluate.result import result_file_name
 
     _check_output_file(output, "--out")
     if export_rollouts is not None:
@@ -305,14 +309,16 @@ def eval_(
             raise XferError("--baseline open-loop needs --robot and --motion")
         motion_id = _retargeted(motion_store, robot, motion, method)
         with err.status(f"evaluating the open-loop baseline on {motion_id} ({settings.rollouts} rollouts)"):
-            result = evaluate_open_loop(motion_store, robot, motion_id, settings, rollouts_out=export_rollouts)
-        output = output or Path("runs") / "eval" / f"{motion_id}-open-loop.json"
+            result = evaluate_open_loop(motion_store, robot, motion_id, settings, rollouts_out=export_rollouts, engine=engine)
+        output = output or Path("runs") / "eval" / result_file_name(f"{motion_id}-open-loop", protocol, engine)
     else:
         with err.status(f"evaluating {run_dir}{f' on {motion}' if motion else ''} ({settings.rollouts} rollouts)"):
-            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts, motion_id=motion)
-        output = output or run_dir / ("eval.json" if motion is None else f"eval-{result.motion_id}.json")
+            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts, motion_id=motion, engine=engine)
+        output = output or run_dir / result_file_name("eval" if motion is None else f"eval-{result.motion_id}", protocol, engine)
     result.write(output)
     out.print(metrics_table(result))
+    if result.robustness is not None:
+        out.print(robustness_table(result))
     warning = open_loop_warning(result)
     if warning:
         out.print(f"[bold yellow]warning:[/] {warning}", highlight=False, soft_wrap=True)

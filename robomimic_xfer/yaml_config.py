@@ -37,6 +37,11 @@ def describe_validation_error(path: Path, exc: ValidationError) -> str:
 
 def load_yaml_model(path: Path, model: type[ModelT]) -> ModelT:
     """Parse ``path`` as YAML and validate it against ``model``."""
+    return validate_yaml_content(path, read_yaml_mapping(path), model)
+
+
+def read_yaml_mapping(path: Path) -> dict:
+    """The top-level mapping of the YAML file ``path``; an unreadable file or another top level is an error naming it."""
     try:
         content = yaml.safe_load(path.read_text())
     except OSError as exc:
@@ -45,10 +50,23 @@ def load_yaml_model(path: Path, model: type[ModelT]) -> ModelT:
         raise ConfigError(f"{path}: not valid YAML ({exc})") from exc
     if not isinstance(content, dict):
         raise ConfigError(f"{path}: expected a mapping of keys to values at the top level")
+    return content
+
+
+def validate_yaml_content(path: Path, content: dict, model: type[ModelT]) -> ModelT:
+    """``content`` (read from ``path``) validated against ``model``; errors name the file and the key."""
     try:
         return model.model_validate(content)
     except ValidationError as exc:
         raise ConfigError(describe_validation_error(path, exc)) from exc
+
+
+def merged(base: dict, changes: dict) -> dict:
+    """``base`` with ``changes`` laid over it: mappings merged key by key, anything else replaced."""
+    result = dict(base)
+    for key, value in changes.items():
+        result[key] = merged(result[key], value) if isinstance(value, dict) and isinstance(result.get(key), dict) else value
+    return result
 
 
 def shipped_names(folder: Path) -> list[str]:

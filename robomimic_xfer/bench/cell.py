@@ -32,8 +32,9 @@ class CellJob:
     method: dict  # the suite's Method, dumped
     seed: int | None  # None for open loop
     budget: dict | None  # the suite's Budget, dumped; None for open loop, which trains nothing
-    task: dict  # the resolved task, overrides applied: a changed task reruns the cell
-    protocol: dict
+    task: dict  # the resolved task, overrides applied (keys at their defaults left out): a changed task reruns the cell
+    protocol: dict  # the protocol's keys that differ from the default protocol
+    engines: list[str]  # other simulators the cell is also evaluated in
     toolkit_version: str
     digest: str
     store: str
@@ -54,7 +55,8 @@ def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store:
         "train_motion_ids": [references[label] for label in cell.training_motions(loaded.suite.motions)],
         "method": cell.method.model_dump(), "seed": cell.seed,
         "budget": loaded.suite.budget.model_dump() if cell.method.policy == "ppo" else None,
-        "task": loaded.task(cell.method).model_dump(), "protocol": loaded.suite.protocol, "toolkit_version": __version__,
+        "task": loaded.task(cell.method).model_dump(exclude_defaults=True), "protocol": loaded.suite.protocol_keys,
+        "engines": loaded.suite.engines, "toolkit_version": __version__,
     }
     digest = hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
     run_folder = None if cell.method.policy == "open-loop" else str(out / "cells" / cell.run_key / "run")
@@ -88,7 +90,8 @@ def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
     written to its cell's ``result.json``."""
     import torch
 
-    from ..evaluate import evaluate_open_loop, evaluate_run, load_protocol
+    from ..evaluate import EvalProtocol, evaluate_open_loop, evaluate_run, load_protocol
+    from ..evaluate.engines import DEFAULT_ENGINE
     from ..retarget.pipeline import source_replay
     from ..sim.task import TaskConfig
     from ..store import MotionStore
@@ -109,11 +112,15 @@ def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
         train(TrainRequest(first.robot, first.train_motion_ids, task, run, seed=first.seed, budget_s=budget_s), store)
     results = []
     for job in jobs:
-        if method["policy"] == "open-loop":
-            result = evaluate_open_loop(store, job.robot, job.motion_id, protocol, task)
-        else:
-            result = evaluate_run(run, store, protocol, motion_id=job.motion_id)
-        result = result.model_copy(update={"replay": source_replay(store, job.motion_id), "cell": job.record()})
+        def evaluate(engine: str, played: EvalProtocol) -> EvalResult:
+            if method["policy"] == "open-loop":
+                return evaluate_open_loop(store, job.robot, job.motion_id, played, task, engine=engine)
+            return evaluate_run(run, store, played, motion_id=job.motion_id, engine=engine)
+
+        result = evaluate(DEFAULT_ENGINE, protocol)
+        nominal = protocol.model_copy(update={"sweep": {}})  # the sweep plays in MuJoCo only
+        sim2sim = {engine: evaluate(engine, nominal).metrics for engine in job.engines}
+        result = result.model_copy(update={"replay": source_replay(store, job.motion_id), "cell": job.record(), "sim2sim": sim2sim or None})
         result.write(Path(job.folder) / RESULT_FILE)
         results.append(result)
     return results

@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass, replace
+from typing import Callable
 
 import numpy as np
 
 from .. import __version__
-from ..evaluate.metrics import METRIC_BY_KEY
-from ..evaluate.report import format_metric
+from ..evaluate.metrics import METRIC_BY_KEY, Metric
+from ..evaluate.report import format_value
 from ..evaluate.result import EvalResult
 from ..atomic import write_text_atomic
 from .suite import TRAIN_ON, LoadedSuite, cells
@@ -43,6 +45,29 @@ COLUMNS = (
     "base_lin_vel_error_mps", "foot_slide_mps", "falls", "completed_fraction", "torque_rms_nm", "cost_of_transport",
     "pca_distance", "dtw_joint_rad", "forward_mps",
 )
+ROBUSTNESS_SCORE = Metric("robustness_score", "robust.", "%", "higher", 1, percent=True)  # result.robustness.score
+SIM2SIM_COLUMNS = ("contact_match", "nonfoot_contact_fraction", "joint_rmse_rad", "falls")  # per other engine
+
+
+@dataclass(frozen=True)
+class Column:
+    key: str
+    metric: Metric  # label, unit, direction and decimals
+    value: Callable[[dict], float | int | None]  # a cell entry's value
+
+
+def table_columns(entries: list[dict]) -> list[Column]:
+    """The metrics of ``COLUMNS``; the robustness score when the cells have one; each other engine's
+    ``SIM2SIM_COLUMNS`` when the cells were also played there."""
+    columns = [Column(key, METRIC_BY_KEY[key], lambda entry, key=key: entry["metrics"][key]) for key in COLUMNS]
+    if any(entry.get("robustness_score") is not None for entry in entries):
+        columns.append(Column(ROBUSTNESS_SCORE.key, ROBUSTNESS_SCORE, lambda entry: entry.get("robustness_score")))
+    for engine in dict.fromkeys(name for entry in entries for name in entry.get("sim2sim") or {}):
+        for key in SIM2SIM_COLUMNS:
+            metric = METRIC_BY_KEY[key]
+            columns.append(Column(f"{engine}:{key}", replace(metric, label=f"{engine} {metric.label}"),
+                                  lambda entry, engine=engine, key=key: (entry.get("sim2sim") or {}).get(engine, {}).get(key)))
+    return columns
 
 
 def leaderboard_document(loaded: LoadedSuite, results: list[EvalResult]) -> dict:
@@ -73,6 +98,8 @@ def _cell_entry(result: EvalResult) -> dict:
         "pca": cell.method["pca"], "train_on": cell.method.get("train_on", "motion"), "seed": cell.seed, "metrics": result.metrics,
         "training": None if result.training is None else result.training.model_dump(), "replay": result.replay,
         "worse_than_open_loop": result.worse_than_open_loop,
+        **({} if result.robustness is None else {"robustness_score": result.robustness.score, "robustness": result.robustness.model_dump()}),
+        **({} if result.sim2sim is None else {"sim2sim": result.sim2sim}),
     }
 
 
@@ -97,6 +124,7 @@ def render_markdown(document: dict) -> str:
         f"scales {protocol['gain_scales']}, starting joints perturbed by {protocol['joint_noise_rad']} rad), terminations off. "
         "Metrics are defined in docs/metrics.md; the best value of each column is in bold.",
     ]
+    lines += _robustness_notes(protocol, document["cells"])
     lines += _training_scope_notes(document["cells"])
     machines = sorted({_machine(entry["training"]) for entry in document["cells"] if entry["training"]})
     if machines:
@@ -126,6 +154,20 @@ def _training_scope_notes(entries: list[dict]) -> list[str]:
     return [f"Rows `{method}`: {TRAIN_ON[scope]}, on the same budget as one specialist." for method, scope in scopes if scope != "motion"]
 
 
+def _robustness_notes(protocol: dict, entries: list[dict]) -> list[str]:
+    """What the robustness and other-engine columns are, when the cells have them."""
+    notes = []
+    if protocol.get("sweep"):
+        sweep = "; ".join(f"{name} {', '.join(f'{value:g}' for value in values)}" for name, values in protocol["sweep"].items())
+        notes.append(f"Robustness (`robust.`): the share of sweep rollouts with no fall and no non-foot contact, each factor "
+                     f"alone at each value ({sweep}) x seeds {protocol['seeds']}, gain scale 1 (docs/metrics.md).")
+    engines = list(dict.fromkeys(name for entry in entries for name in entry.get("sim2sim") or {}))
+    if engines:
+        notes.append(f"Sim-to-sim ({', '.join(f'`{name} ...`' for name in engines)} columns): the same policy, reference and PD played "
+                     f"open in {', '.join(engines)} from the same URDF, under the protocol's nominal rollouts (docs/metrics.md).")
+    return notes
+
+
 def _replay_note(replay: dict | None) -> str:
     """The source replay's fidelity (simulated against recorded forward velocity), and its flag when it fails."""
     if not replay or "forward_correlation" not in replay:
@@ -148,18 +190,19 @@ def _table(entries: list[dict], scaled_speed: float | None = None) -> list[str]:
     """The rows of ``entries``' methods; with ``scaled_speed`` (one motion's leg-length-scaled recorded speed) the
     rows whose forward speed is off it by more than ``SPEED_TOLERANCE`` are marked."""
     methods = list(dict.fromkeys(entry["method"] for entry in entries))
-    rows = {method: _mean_row([entry for entry in entries if entry["method"] == method]) for method in methods}
-    headers = ["method", *(_header(key) for key in COLUMNS), "train (min)", "policy steps"]
-    cells_text = {method: [format_metric(key, rows[method][key]) for key in COLUMNS] for method in methods}
-    for column, key in enumerate(COLUMNS):
-        better = METRIC_BY_KEY[key].better
-        values = {method: float(cells_text[method][column]) for method in methods if cells_text[method][column] != "-"}
+    columns = table_columns(entries)
+    rows = {method: _mean_row([entry for entry in entries if entry["method"] == method], columns) for method in methods}
+    headers = ["method", *(_header(column.metric) for column in columns), "train (min)", "policy steps"]
+    cells_text = {method: [format_value(column.metric, rows[method][column.key]) for column in columns] for method in methods}
+    for index, column in enumerate(columns):
+        better = column.metric.better
+        values = {method: float(cells_text[method][index]) for method in methods if cells_text[method][index] != "-"}
         if better is None or len(values) < 2:
             continue
         best = min(values.values()) if better == "lower" else max(values.values())
         for method, value in values.items():
             if value == best:
-                cells_text[method][column] = f"**{cells_text[method][column]}**"
+                cells_text[method][index] = f"**{cells_text[method][index]}**"
     lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
     flagged = {method: _worse_motions([entry for entry in entries if entry["method"] == method]) for method in methods}
     off_speed = {method: _off_speed(rows[method]["forward_mps"], scaled_speed) for method in methods}
@@ -198,17 +241,16 @@ def _worse_motions(entries: list[dict]) -> list[str]:
     return found
 
 
-def _header(key: str) -> str:
-    metric = METRIC_BY_KEY[key]
+def _header(metric: Metric) -> str:
     return f"{metric.label} ({metric.unit})" if metric.unit else metric.label
 
 
-def _mean_row(entries: list[dict]) -> dict:
+def _mean_row(entries: list[dict], columns: list[Column]) -> dict:
     """Means over the entries (seeds, motions) of every column; None when any entry has None."""
     row = {}
-    for key in COLUMNS:
-        values = [entry["metrics"][key] for entry in entries]
-        row[key] = None if any(value is None for value in values) else float(np.mean(values))
+    for column in columns:
+        values = [column.value(entry) for entry in entries]
+        row[column.key] = None if any(value is None for value in values) else float(np.mean(values))
     trained = [entry["training"] for entry in entries if entry["training"]]
     row["_training"] = None if not trained else (np.mean([t["wall_s"] for t in trained]), np.mean([t["env_steps"] for t in trained]))
     return row

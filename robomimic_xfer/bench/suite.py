@@ -71,18 +71,39 @@ class Suite(StrictModel):
     seeds: list[int] = Field(default=[0], min_length=1)  # training seeds; open-loop cells run once
     budget: Budget
     task: str | None = None  # a shipped task's name or a task YAML relative to the suite file (default: faithful)
-    protocol: dict = {}  # overrides of the evaluation protocol's keys (docs/metrics.md)
+    protocol: dict | str = {}  # a shipped protocol's name, or overrides of the default protocol's keys (docs/metrics.md)
+    engines: list[str] = []  # other simulators every cell is also evaluated in (sim-to-sim): names of ENGINES
 
     @field_validator("protocol")
     @classmethod
-    def _known_protocol_keys(cls, value: dict) -> dict:
+    def _known_protocol(cls, value: dict | str) -> dict | str:
         from ..evaluate.protocol import load_protocol
 
         try:
-            load_protocol(**value)
+            load_protocol(value) if isinstance(value, str) else load_protocol(**value)
         except ValidationError as exc:
             raise ValueError("; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())) from None
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from None
         return value
+
+    @field_validator("engines")
+    @classmethod
+    def _known_engines(cls, value: list[str]) -> list[str]:
+        from ..evaluate.engines import DEFAULT_ENGINE, ENGINES
+
+        others = [name for name in ENGINES if name != DEFAULT_ENGINE]
+        unknown = [name for name in value if name not in others]
+        if unknown:
+            raise ValueError(f"unknown engine(s) {', '.join(unknown)}; expected some of {', '.join(others)} (cells always play in {DEFAULT_ENGINE})")
+        return value
+
+    @property
+    def protocol_keys(self) -> dict:
+        """What the cells' protocol changes from the default: the overrides, or every key of the named protocol."""
+        from ..evaluate.protocol import load_protocol
+
+        return self.protocol if isinstance(self.protocol, dict) else load_protocol(self.protocol).model_dump(exclude={"threads"})
 
     @model_validator(mode="after")
     def _unique_names(self) -> "Suite":

@@ -1,7 +1,9 @@
 """The evaluation harness: score a trained run, or the open-loop baseline, on its reference under the protocol.
 
 Each evaluation gives one ``EvalResult`` (``result.py``): toolkit version, what was evaluated, the protocol and task,
-the metrics (``metrics.py``) and, for a trained run, how long it trained, on how many steps, on which machine.
+the metrics (``metrics.py``), the robustness sweep's summary when the protocol has a sweep (``robustness.py``), the
+engine that played it (``engines.py``: MuJoCo, or PyBullet for sim-to-sim) and, for a trained run, how long it
+trained, on how many steps, on which machine.
 """
 
 from __future__ import annotations
@@ -19,11 +21,13 @@ from ..sim.pca import MotionPCA
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig, load_task
 from ..store import MotionStore
+from .engines import DEFAULT_ENGINE, engine_recorder
 from .metrics import TRACKING, compute_metrics, worse_than
 from .policies import load_run_policy
 from .protocol import EvalProtocol
 from .rollout_export import export_rollouts
-from .recording import Policy, Rollouts, record_rollouts
+from .recording import Policy, Rollouts, record_sweep
+from .robustness import robustness_summary
 from .result import EvalResult, TrainingSummary
 
 @dataclass(frozen=True)
@@ -40,14 +44,14 @@ class RunSubject:
 
 
 def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None,
-                       rollouts_out: Path | None = None) -> EvalResult:
+                       rollouts_out: Path | None = None, engine: str = DEFAULT_ENGINE) -> EvalResult:
     """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction).
     ``rollouts_out``: also write the rollouts there as a LeRobot dataset."""
-    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task(), rollouts_out=rollouts_out)[0]
+    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task(), rollouts_out=rollouts_out, engine=engine)[0]
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
-                 rollouts_out: Path | None = None, motion_id: str | None = None) -> EvalResult:
+                 rollouts_out: Path | None = None, motion_id: str | None = None, engine: str = DEFAULT_ENGINE) -> EvalResult:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
     ``motion_id`` (any retargeted motion of the run's robot, trained on or not; default: the run's one motion),
     against the open-loop baseline of the same reference: ``open_loop`` holds the baseline's tracking metrics and
@@ -55,7 +59,7 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, poli
     ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
     subject = run_subject(run_dir, policy_format, motion_id and store.row(motion_id)["motion_id"])
     result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
-                                         run_dir, against_open_loop=True, rollouts_out=rollouts_out)
+                                         run_dir, against_open_loop=True, rollouts_out=rollouts_out, engine=engine)
     return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 
@@ -89,11 +93,15 @@ def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
 
 def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
                              policy: Policy | None = None, run_dir: Path | None = None,
-                             against_open_loop: bool = False, rollouts_out: Path | None = None) -> tuple[EvalResult, Rollouts]:
-    """The result (``training`` left None) and the recorded rollouts of ``policy`` (None: open loop) on ``motion_id``;
-    ``against_open_loop`` also plays the open-loop baseline on the same model and reference and adds ``open_loop``
-    (its tracking metrics) and ``worse_than_open_loop``; ``rollouts_out`` also writes the rollouts there as a
-    LeRobot dataset."""
+                             against_open_loop: bool = False, rollouts_out: Path | None = None,
+                             engine: str = DEFAULT_ENGINE) -> tuple[EvalResult, Rollouts]:
+    """The result (``training`` left None) and the recorded nominal rollouts of ``policy`` (None: open loop) on
+    ``motion_id``, played by ``engine``; ``against_open_loop`` also plays the open-loop baseline on the same model,
+    engine and reference and adds ``open_loop`` (its tracking metrics) and ``worse_than_open_loop``; a protocol with
+    a sweep adds ``robustness`` (MuJoCo only); ``rollouts_out`` also writes the rollouts there as a LeRobot dataset."""
+    record = engine_recorder(engine)
+    if protocol.sweep and engine != DEFAULT_ENGINE:
+        raise XferError(f"the protocol's robustness sweep runs in {DEFAULT_ENGINE} only, not {engine}: use a protocol without a sweep")
     sim = load_sim_model(robot)
     reference = load_reference(store, robot, motion_id)
     pca_file = None if run_dir is None else RunDir(run_dir).pca_path
@@ -101,18 +109,20 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
         pca, pca_source = MotionPCA.from_dict(json.loads(pca_file.read_text())), "run"
     else:
         pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints), "store"
-    rollouts = record_rollouts(sim, reference, task, protocol, policy)
+    rollouts = record(sim, reference, task, protocol, policy)
     if rollouts_out is not None:
         export_rollouts(rollouts, store.load(motion_id), protocol, rollouts_out)
     metrics = compute_metrics(rollouts, reference, sim.morphology, pca, protocol)
     comparison = {}
     if against_open_loop:
-        baseline = compute_metrics(record_rollouts(sim, reference, task, protocol), reference, sim.morphology, pca, protocol)
+        baseline = compute_metrics(record(sim, reference, task, protocol), reference, sim.morphology, pca, protocol)
         comparison = {"open_loop": {key: baseline[key] for key in TRACKING}, "worse_than_open_loop": worse_than(metrics, baseline)}
+    if protocol.sweep:
+        comparison["robustness"] = robustness_summary(record_sweep(sim, reference, task, protocol, policy), reference, sim.morphology, protocol)
     result = EvalResult(
         toolkit_version=__version__, subject="open-loop" if policy is None else "policy", robot=sim.morphology.robot,
         motion_id=motion_id, run_dir=None if run_dir is None else str(run_dir), protocol=protocol, task=task,
         pca_source=pca_source, evaluated_on={"platform": platform.platform(), "processor": platform.machine()},
-        metrics=metrics, **comparison,
+        metrics=metrics, engine=engine, **comparison,
     )
     return result, rollouts

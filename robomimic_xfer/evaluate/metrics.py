@@ -126,6 +126,12 @@ def pca_distance(pca: MotionPCA, features: np.ndarray, features_ref: np.ndarray)
     return float(np.linalg.norm(pca.project(sample) - pca.project(reference), axis=-1).mean())
 
 
+def fall_frames(rollouts: Rollouts, morphology, protocol) -> np.ndarray:
+    """(R,) each rollout's first fallen frame under the protocol's fall thresholds, or T where it never fell."""
+    return first_fall(fallen(rollouts.base_pos[..., 2], rollouts.base_quat, morphology.standing_base_height,
+                             protocol.fall_height_fraction, protocol.fall_tilt_rad))
+
+
 def compute_metrics(rollouts: Rollouts, reference: Reference, morphology, pca: MotionPCA, protocol) -> dict:
     """Every metric of ``METRICS`` (and each reward term's mean, ``reward_<term>``) from recorded rollouts."""
     frames = rollouts.frames
@@ -133,8 +139,7 @@ def compute_metrics(rollouts: Rollouts, reference: Reference, morphology, pca: M
     lower = np.array([joint.lower for joint in morphology.joints])
     upper = np.array([joint.upper for joint in morphology.joints])
     torque_limit = np.array([joint.torque_limit for joint in morphology.joints])
-    falls = first_fall(fallen(rollouts.base_pos[..., 2], rollouts.base_quat, morphology.standing_base_height,
-                              protocol.fall_height_fraction, protocol.fall_tilt_rad))
+    falls = fall_frames(rollouts, morphology, protocol)
     energy = mechanical_energy(rollouts.torque, rollouts.torque_joint_vel, rollouts.physics_dt)
     distance = np.linalg.norm(rollouts.base_pos[:, -1, :2] - rollouts.base_pos[:, 0, :2], axis=-1)
     features = motion_features(rollouts.base_quat, rollouts.joint_pos, rollouts.base_vel[..., :3], rollouts.base_vel[..., 3:])

@@ -1,8 +1,10 @@
 """Play a reference under the evaluation protocol and record every rollout: the arrays the metrics read.
 
-One ``ImitationEnv`` per gain scale, one copy per seed, terminations and reference state initialisation off, so
-every rollout plays the whole reference from the settled first pose. ``policy`` maps actor observations to actions;
-None is the open-loop baseline (zero correction: the PD tracks the reference alone).
+One ``ImitationEnv`` per gain scale, one copy per seed, terminations, reference state initialisation and the
+task's randomisation off, so every rollout plays the whole reference from the settled first pose on the nominal
+model. A robustness sweep (``record_sweep``) plays one copy per (factor value, seed), each with that one factor
+fixed. ``policy`` maps actor observations to actions; None is the open-loop baseline (zero correction: the PD tracks
+the reference alone).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 
 from ..robots.mjcf import SimModel
 from ..sim.env import ImitationEnv
+from ..sim.randomization import Randomization, nominal_factors
 from ..sim.reference import Reference
 from ..sim.task import TaskConfig
 from .protocol import EvalProtocol
@@ -46,25 +49,51 @@ class Rollouts:
     def frames(self) -> int:
         return self.joint_pos.shape[1]
 
+    def select(self, rollouts: np.ndarray) -> "Rollouts":
+        """The rollouts of index ``rollouts`` only."""
+        arrays = {name: getattr(self, name)[rollouts] for name in self.__dataclass_fields__ if name not in ("fps", "physics_dt", "rewards")}
+        return Rollouts(fps=self.fps, physics_dt=self.physics_dt, rewards={k: v[rollouts] for k, v in self.rewards.items()}, **arrays)
+
 
 def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
     """Every (gain scale, seed) rollout of ``policy`` on ``reference``, in that order."""
-    quiet = task.model_copy(update={
-        "terminations": task.terminations.off(),
-        "reference_state_init": False,
-        "threads": protocol.threads,
-    })
-    groups = [_record_group(sim.with_gain_scale(scale), reference, quiet, protocol, policy) for scale in protocol.gain_scales]
+    quiet = evaluation_task(task, protocol)
+    groups = [_record_group(sim.with_gain_scale(scale), reference, quiet, protocol, protocol.seeds, policy) for scale in protocol.gain_scales]
     fields = {key: np.concatenate([group[key] for group in groups]) for key in groups[0] if key != "rewards"}
     rewards = {key: np.concatenate([group["rewards"][key] for group in groups]) for key in groups[0]["rewards"]}
     return Rollouts(fps=reference.fps, physics_dt=float(sim.model.opt.timestep), rewards=rewards, **fields)
 
 
-def _record_group(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None) -> dict:
-    copies = len(protocol.seeds)
-    env = ImitationEnv(sim, reference, task, copies, seed=protocol.seeds[0])
+def record_sweep(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
+    """One rollout per (``protocol.sweep_points`` entry, seed), in that order, at gain scale 1: every factor
+    nominal but the point's, fixed at its value."""
+    points = protocol.sweep_points
+    seeds = [seed for _ in points for seed in protocol.seeds]
+    factors = nominal_factors(len(seeds))
+    for index, (name, value) in enumerate(points):
+        factors[name][index * len(protocol.seeds) : (index + 1) * len(protocol.seeds)] = value
+    group = _record_group(sim, reference, evaluation_task(task, protocol), protocol, seeds, policy, factors)
+    rewards = group.pop("rewards")
+    return Rollouts(fps=reference.fps, physics_dt=float(sim.model.opt.timestep), rewards=rewards, **group)
+
+
+def evaluation_task(task: TaskConfig, protocol: EvalProtocol) -> TaskConfig:
+    """``task`` as evaluation plays it: no terminations, no reference state initialisation, no randomisation."""
+    return task.model_copy(update={
+        "terminations": task.terminations.off(),
+        "reference_state_init": False,
+        "randomization": Randomization(),
+        "threads": protocol.threads,
+    })
+
+
+def _record_group(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, seeds: list[int],
+                  policy: Policy | None, factors: dict[str, np.ndarray] | None = None) -> dict:
+    """One copy per entry of ``seeds`` (its starting joint noise), with ``factors`` fixed per copy if given."""
+    copies = len(seeds)
+    env = ImitationEnv(sim, reference, task, copies, seed=protocol.seeds[0], factors=factors)
     joint_slots = np.arange(env.batch.qpos.start, env.batch.qpos.stop)[sim.qpos_index]
-    for copy, seed in enumerate(protocol.seeds):
+    for copy, seed in enumerate(seeds):
         env.states[copy, joint_slots] += np.random.default_rng(seed).normal(0.0, protocol.joint_noise_rad, sim.morphology.dof)
     steps: dict[str, list] = {}
     rewards: dict[str, list] = {}

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 from rich.table import Table
 
-from .metrics import METRIC_BY_KEY, METRICS
+from .metrics import METRIC_BY_KEY, METRICS, Metric
 from .result import EvalResult
 
 
 def format_metric(key: str, value) -> str:
     """A metric's value as the tables print it: percentages for fractions, the metric's decimals, - for None."""
+    return format_value(METRIC_BY_KEY.get(key), value)
+
+
+def format_value(metric: Metric | None, value) -> str:
+    """``value`` formatted as ``metric`` says (3 decimals without one), - for None."""
     if value is None:
         return "-"
-    metric = METRIC_BY_KEY.get(key)
     if metric is None:
         return f"{value:.3f}"
     if metric.percent:
@@ -45,3 +49,16 @@ def open_loop_warning(result: EvalResult) -> str | None:
     parts = [f"{METRIC_BY_KEY[key].label} {format_metric(key, result.metrics[key])} against {format_metric(key, result.open_loop[key])}"
              for key in result.worse_than_open_loop]
     return "tracks worse than open loop on the same reference: " + ", ".join(parts)
+
+
+def robustness_table(result: EvalResult) -> Table:
+    """The robustness sweep: per factor value, falls, non-foot contact, contact match and joint RMSE."""
+    robustness = result.robustness
+    table = Table(title=f"robustness score {100 * robustness.score:.1f} %: the share of {robustness.rollouts} sweep rollouts with no fall and no non-foot contact")
+    for column in ("factor", "value", "falls", "non-foot (%)", "contact match (%)", "joint RMSE (rad)"):
+        table.add_column(column)
+    for name, points in robustness.factors.items():
+        for point in points:
+            table.add_row(name, f"{point.value:g}", str(point.falls), format_metric("nonfoot_contact_fraction", point.nonfoot_contact_fraction),
+                          format_metric("contact_match", point.contact_match), format_metric("joint_rmse_rad", point.joint_rmse_rad))
+    return table

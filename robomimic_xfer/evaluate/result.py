@@ -21,6 +21,21 @@ from .protocol import EvalProtocol
 RESULT_SCHEMA_VERSION = 1
 
 
+def result_file_name(stem: str, protocol: str | None, engine: str) -> str:
+    """Where ``xfer eval`` writes a result by default: ``<stem>.json`` (``eval``, ``eval-<motion>``,
+    ``<motion>-open-loop``), with ``-<protocol>`` added for a shipped protocol other than the default (by name, not a
+    YAML path) and ``-<engine>`` for an engine other than the default, so those evaluations keep their own files."""
+    from .engines import DEFAULT_ENGINE
+    from .protocol import DEFAULT_PROTOCOL_NAME, shipped_protocols
+
+    parts = [stem]
+    if protocol in shipped_protocols() and protocol != DEFAULT_PROTOCOL_NAME:
+        parts.append(protocol)
+    if engine != DEFAULT_ENGINE:
+        parts.append(engine)
+    return "-".join(parts) + ".json"
+
+
 class Record(BaseModel):
     """A frozen record whose unknown keys are refused."""
 
@@ -47,6 +62,22 @@ class CellRecord(Record):
     digest: str
 
 
+class SweepPoint(Record):
+    """One value of a robustness sweep's factor, over the protocol's seeds."""
+
+    value: float
+    falls: int  # rollouts (of the seeds) that fell
+    nonfoot_contact_fraction: float
+    contact_match: float
+    joint_rmse_rad: float
+
+
+class Robustness(Record):
+    score: float  # fraction of sweep rollouts with no fall and no non-foot floor contact
+    rollouts: int  # sweep rollouts: values x seeds
+    factors: dict[str, list[SweepPoint]]  # factor -> its values, in the protocol's order
+
+
 class EvalResult(Record):
     schema_version: int = RESULT_SCHEMA_VERSION
     toolkit_version: str
@@ -63,6 +94,9 @@ class EvalResult(Record):
     policy_format: str | None = None  # the exported file a policy ran from (``evaluate/policies.py``)
     open_loop: dict[str, float | int | None] | None = None  # a policy's open-loop baseline, tracking metrics only
     worse_than_open_loop: list[str] | None = None  # the tracking metrics on which the policy is worse than that
+    robustness: Robustness | None = None  # the protocol's sweep, when it has one (``robustness.py``)
+    engine: str = "mujoco"  # the simulator that played the rollouts (``engines.py``)
+    sim2sim: dict[str, dict[str, float | int | None]] | None = None  # a bench cell's metrics in other engines (nominal protocol)
     replay: dict | None = None
     cell: CellRecord | None = None
 

@@ -32,13 +32,16 @@ class BatchSim:
         mujoco.mj_getState(self.model, data, state, self.spec)
         return state
 
-    def step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None) -> np.ndarray:
-        """(envs, substeps, nstate): the states after each physics step, controls (envs, nu) held throughout.
-        The solver starts from ``warmstart`` (envs, nv), zeros by default, so results do not depend on threads."""
+    def step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None,
+             models: list | None = None) -> np.ndarray:
+        """(envs, substeps, nstate): the states after each physics step, controls (envs, nu) held throughout or
+        (envs, substeps, nu) one per step. The solver starts from ``warmstart`` (envs, nv), zeros by default, so
+        results do not depend on threads. ``models``: one ``MjModel`` per copy (domain randomisation), else this one."""
         if warmstart is None:
             warmstart = np.zeros((len(states), self.model.nv))
+        controls = ctrl[:, None, :] if ctrl.ndim == 2 else ctrl
         out, _ = self._rollout.rollout(
-            self.model, self._datas, states, ctrl[:, None, :], nstep=substeps, initial_warmstart=warmstart
+            self.model if models is None else models, self._datas, states, controls, nstep=substeps, initial_warmstart=warmstart
         )
         return out
 

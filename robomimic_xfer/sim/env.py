@@ -11,7 +11,9 @@ cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the 
 the next ``observation.reference_frames`` reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
-joint error), each logged by cause; ended copies restart by themselves.
+joint error), each logged by cause; ended copies restart by themselves. With the task's ``randomization``
+(``randomization.py``) each episode's copy also gets its own friction, payload, motor strength, PD gains, latency and
+pushes, and the actor's proprioception noise; an evaluation sweep fixes those factors per copy instead.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from .batch import BatchSim
 from .library import MotionLibrary
 from .motion_sampling import MotionSampler
 from .pca import MotionPCA, motion_features
+from .randomization import Randomizer
 from .reference import Reference
 from .rewards import joint_error, orientation_error, reward_terms, total_reward
 from .task import TaskConfig
@@ -58,7 +61,9 @@ class StepInfo:
 
 class ImitationEnv:
     def __init__(self, sim: SimModel, references: Reference | MotionLibrary, task: TaskConfig, envs: int, seed: int = 0,
-                 pca: MotionPCA | None = None):
+                 pca: MotionPCA | None = None, factors: dict[str, np.ndarray] | None = None):
+        """``factors``: randomisation factors (``randomization.FACTORS``) fixed per copy for every episode, as an
+        evaluation sweep uses them; None draws them from the task's ``randomization`` ranges each episode."""
         self.library = references if isinstance(references, MotionLibrary) else MotionLibrary.of(references)
         self.sim, self.task, self.num_envs = sim, task, envs
         self.dof = sim.morphology.dof
@@ -71,6 +76,9 @@ class ImitationEnv:
         self.rng = np.random.default_rng(seed)
         sampling = task.motion_sampling
         self.sampler = MotionSampler(self.library.motions, sampling.kind, sampling.uniform_share, sampling.smoothing, self.rng)
+        # a stream of its own, so randomisation leaves the motion draws and reset frames as they are without it
+        self.randomizer = Randomizer(task.randomization, sim, envs, 1.0 / self.fps, np.random.default_rng((seed, 1)), factors)
+        self.target_history = np.zeros((envs, self.randomizer.history_length(envs), 2, self.dof))  # (joint, velocity) targets, newest first
         self.pca = pca if task.pca.enabled else None
         limits = np.array([joint.torque_limit for joint in sim.morphology.joints])
         self.torque_limits = limits
@@ -93,6 +101,7 @@ class ImitationEnv:
         """Restart ``envs`` on motions drawn by the sampler: at the motion's settled first pose, or (reference state
         initialisation) at a random frame of it."""
         self.motion[envs] = self.sampler.sample(len(envs))
+        self.randomizer.draw(envs)
         self.states[envs] = self.initial_states[self.motion[envs]]
         self.index[envs] = 0
         if self.task.reference_state_init and len(envs):
@@ -133,9 +142,9 @@ class ImitationEnv:
     def observations(self) -> tuple[np.ndarray, np.ndarray]:
         """(actor, privileged) observations: the critic sees both."""
         qpos = self.states[:, self.batch.qpos]
-        joint_pos, joint_vel = self._joint_state(self.states)
+        joint_pos, joint_vel, quat = self.randomizer.observation_noise(*self._joint_state(self.states), qpos[:, 3:7])
         phase = 2 * np.pi * self.index / self.episode_lengths[self.motion]
-        actor = np.hstack([qpos[:, 3:7], joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming()])
+        actor = np.hstack([quat, joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming()])
         qvel = self.states[:, self.batch.qvel]
         privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.library.joint_pos[self.motion, self.index]])
         return actor, privileged
@@ -176,17 +185,23 @@ class ImitationEnv:
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepInfo]:
         """Advance every copy one policy step; returns (rewards, terminated, time_outs, info)."""
-        sim = self.sim
+        sim, randomizer = self.sim, self.randomizer
         joint_target, velocity_target = self.targets(actions)
         correction = self._correction(actions)
-        ctrl = np.zeros((self.num_envs, sim.model.nu))
-        ctrl[:, sim.actuator_index] = joint_target + (sim.kd / sim.kp) * velocity_target
-        trajectory = self.batch.step(self.states, ctrl, self.substeps)
+        kicks = randomizer.push(self.index - self.start)
+        if kicks.any():
+            self.states[:, self.batch.qvel.start : self.batch.qvel.start + 2] += kicks
+        applied_joint, applied_velocity = self._applied_targets(joint_target, velocity_target)  # (envs, 1 or substeps, dof)
+        ctrl = np.zeros(applied_joint.shape[:2] + (sim.model.nu,))
+        ctrl[..., sim.actuator_index] = applied_joint + (sim.kd / sim.kp) * applied_velocity
+        trajectory = self.batch.step(self.states, ctrl, self.substeps, models=randomizer.models)
         before = np.concatenate([self.states[:, None], trajectory[:, :-1]], axis=1)
         q_before = before[..., self.batch.qpos][..., sim.qpos_index]
         qd_before = before[..., self.batch.qvel][..., sim.dof_index]
-        torque = sim.kp * (joint_target[:, None] - q_before) + sim.kd * (velocity_target[:, None] - qd_before)
-        torque = np.clip(torque, -self.torque_limits, self.torque_limits)  # what the actuators apply, every substep
+        scale = randomizer.pd_scale()[:, None, None]
+        torque = (sim.kp * scale) * (applied_joint - q_before) + (sim.kd * scale) * (applied_velocity - qd_before)
+        limits = randomizer.torque_limits(self.torque_limits)[:, None]
+        torque = np.clip(torque, -limits, limits)  # what the actuators apply, every substep
         max_torque = np.abs(torque).max(axis=(1, 2))
         self.states = trajectory[:, -1].copy()
         feet = np.empty((self.num_envs, len(self.foot_bodies), 3))
@@ -229,6 +244,18 @@ class ImitationEnv:
         done = terminated | time_outs
         self.reset(np.flatnonzero(done))
         return rewards, terminated, time_outs, info
+
+    def _applied_targets(self, joint_target: np.ndarray, velocity_target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The (joint, velocity) targets the PD acts on, (envs, 1, dof) held for the step or, with latency,
+        (envs, substeps, dof): this step's targets delayed by each copy's latency (an episode's first step fills the
+        history with its own targets)."""
+        if not self.randomizer.latency:
+            return joint_target[:, None], velocity_target[:, None]
+        self.target_history = np.roll(self.target_history, 1, axis=1)
+        self.target_history[:, 0] = np.stack([joint_target, velocity_target], axis=1)
+        self.target_history[self.first] = self.target_history[self.first, :1]
+        applied = self.randomizer.delayed(self.target_history, self.substeps)
+        return applied[:, :, 0], applied[:, :, 1]
 
     def _base_velocity(self) -> np.ndarray:
         """(envs, 6): base linear (base frame) and angular velocity of every copy."""

@@ -1,8 +1,9 @@
 """The imitation task's configuration: a YAML file validated by this schema (keys documented in docs/train.md).
 
 Shipped tasks live in ``tasks/`` beside this file and are named by their file stem: ``faithful`` (the default, the
-recipe measured best in docs/train.md) and ``paper`` (the paper's setup: its reward weights with Opt-Mimic's
-sigmas, terminations on non-foot contact only, no reference state initialisation).
+recipe measured best in docs/train.md), ``robust`` (``faithful`` with domain randomisation) and ``paper`` (the
+paper's setup: its reward weights with Opt-Mimic's sigmas, terminations on non-foot contact only, no reference state
+initialisation). A task YAML may start from another with ``extends: NAME|YAML`` and give only the keys it changes.
 """
 
 from __future__ import annotations
@@ -13,8 +14,10 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from ..yaml_config import ConfigError, StrictModel, describe_validation_error, load_yaml_model, shipped_names, shipped_or_path
+from ..yaml_config import (ConfigError, StrictModel, describe_validation_error, merged, read_yaml_mapping, shipped_names,
+                           shipped_or_path, validate_yaml_content)
 from .motion_sampling import MOTION_SAMPLERS
+from .randomization import Randomization
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
 
 TASKS_DIR = Path(__file__).with_name("tasks")
@@ -25,6 +28,7 @@ SIGMA_TERMS = ("orientation", "joints", "action_difference")  # the terms with a
 ACTIVATIONS = ("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish", "identity")
 MAX_HOLD_S = 60.0
 MAX_LAYER_WIDTH = 4096
+MAX_EXTENDS_DEPTH = 8
 
 
 class Control(StrictModel):
@@ -121,6 +125,7 @@ class TaskConfig(StrictModel):
     reference_state_init: bool  # start episodes at a random reference frame (Opt-Mimic's RSI; the paper: off)
     motion_sampling: MotionSampling = MotionSampling()  # which motion each episode plays, when training on several
     pca: PCAReward
+    randomization: Randomization = Randomization()  # domain randomisation during training (off: the nominal model)
     ppo: PPO
     threads: int = Field(gt=0)
 
@@ -135,7 +140,22 @@ def task_path(name_or_path: str | Path | None = None) -> Path:
 
 
 def load_task(name_or_path: str | Path | None = None) -> TaskConfig:
-    return load_yaml_model(task_path(name_or_path), TaskConfig)
+    path = task_path(name_or_path)
+    return validate_yaml_content(path, _task_content(path, 0), TaskConfig)
+
+
+def _task_content(path: Path, depth: int) -> dict:
+    """The task YAML's keys, laid over those of the task it ``extends`` (a shipped name, or a YAML path relative to it)."""
+    content = read_yaml_mapping(path)
+    base = content.pop("extends", None)
+    if base is None:
+        return content
+    if depth >= MAX_EXTENDS_DEPTH:
+        raise ConfigError(f"{path}: extends: more than {MAX_EXTENDS_DEPTH} tasks deep (a cycle?)")
+    if not isinstance(base, str):
+        raise ConfigError(f"{path}: extends: expected a task name or YAML path, got {base!r}")
+    base_path = task_path(path.parent / base if base.endswith((".yaml", ".yml")) else base)
+    return merged(_task_content(base_path, depth + 1), content)
 
 
 def with_overrides(task: TaskConfig, overrides: dict[str, Any], source: str = "overrides") -> TaskConfig:

@@ -36,6 +36,7 @@ pca:
   components: 16
   sigma: 2.0
   weight: 0.2
+randomization: {}           # none: the nominal model (the `robust` task randomises; docs/train.md)
 ppo:
   envs: 32
   steps_per_env: 24

@@ -34,6 +34,7 @@ pca:
   components: 16
   sigma: 2.0
   weight: 0.2
+randomization: {}           # none: the paper trained on the nominal model
 ppo:
   envs: 32                   # docs/train.md, "Earlier measurements": 32 copies did as well as 64 for the same wall time
   steps_per_env: 24

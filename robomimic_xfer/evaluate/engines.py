@@ -1,0 +1,60 @@
+"""The simulators an evaluation can play its rollouts in (``xfer eval --engine``), by name.
+
+``mujoco`` is the simulator the policies train in (``recording.record_rollouts``); ``pybullet`` plays the same
+reference and policy in PyBullet (``pybullet_engine.record_rollouts_pybullet``), a sim-to-sim check that needs the
+optional extra ``sim2sim``. Every engine's recorder has ``record_rollouts``' signature and returns ``Rollouts``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable
+
+from ..errors import XferError
+
+if TYPE_CHECKING:
+    from ..robots.mjcf import SimModel
+    from ..sim.reference import Reference
+    from ..sim.task import TaskConfig
+    from .protocol import EvalProtocol
+    from .recording import Policy, Rollouts
+
+DEFAULT_ENGINE = "mujoco"
+
+
+@dataclass(frozen=True)
+class Engine:
+    name: str
+    summary: str
+    extra: str | None  # the optional dependency extra it needs (pip install 'robomimic-xfer[extra]'), None: none
+    module: str  # where its recorder lives (imported when first used, so an absent extra fails only then)
+    function: str
+    requires: tuple[str, ...] = ()  # modules it imports, checked before the recorder is returned
+
+    def record(self, sim: "SimModel", reference: "Reference", task: "TaskConfig", protocol: "EvalProtocol",
+               policy: "Policy | None" = None) -> "Rollouts":
+        """Every (gain scale, seed) rollout of ``policy`` (None: open loop) on ``reference`` in this engine."""
+        return engine_recorder(self.name)(sim, reference, task, protocol, policy)
+
+
+ENGINES = {
+    "mujoco": Engine("mujoco", "MuJoCo, the simulator the policies train in", None, "robomimic_xfer.evaluate.recording", "record_rollouts"),
+    "pybullet": Engine("pybullet", "PyBullet, sim-to-sim: the same robot, PD and reference in a second physics engine", "sim2sim",
+                       "robomimic_xfer.evaluate.pybullet_engine", "record_rollouts_pybullet", requires=("pybullet",)),
+}
+
+
+def engine_recorder(name: str) -> Callable[..., "Rollouts"]:
+    """The record function of engine ``name`` (``record_rollouts``' signature); an ``XferError`` for an unknown
+    name, or for an engine whose optional extra is not installed."""
+    engine = ENGINES.get(name)
+    if engine is None:
+        raise XferError(f"unknown engine {name!r}; expected one of {', '.join(ENGINES)}")
+    for module in engine.requires:
+        try:
+            importlib.import_module(module)
+        except ImportError as exc:
+            raise XferError(f"engine {name!r} needs {module}, which is not installed: pip install 'robomimic-xfer[{engine.extra}]' "
+                            f"({exc})") from exc
+    return getattr(importlib.import_module(engine.module), engine.function)
