@@ -170,9 +170,10 @@ class SimModel:
         return np.array([self.foot_contact_distance(leg) for leg in LEGS])
 
 
-def patched_urdf(source: UrdfSource) -> tuple[str, list[str]]:
-    """The URDF as MuJoCo can read it, and a note for everything changed beyond dropping visuals."""
-    root, notes = source.collision_only(MESH_FORMATS)
+def cleaned_urdf(source: UrdfSource, mesh_formats: tuple[str, ...]) -> tuple[ET.Element, list[str]]:
+    """The URDF's collision model for a simulator (collision meshes in ``mesh_formats`` only, ``package://`` resolved,
+    no transmissions or Gazebo tags, positive-definite inertias), and a note for everything changed beyond visuals."""
+    root, notes = source.collision_only(mesh_formats)
     for tag in ("transmission", "gazebo"):
         for element in root.findall(tag):
             root.remove(element)
@@ -180,6 +181,12 @@ def patched_urdf(source: UrdfSource) -> tuple[str, list[str]]:
         inertia = link.find("inertial/inertia")
         if inertia is not None and _make_positive_definite(inertia):
             notes.append(f"inertia of link {link.get('name')} was not positive definite: eigenvalues raised to {MIN_EIGENVALUE}")
+    return root, notes
+
+
+def patched_urdf(source: UrdfSource) -> tuple[str, list[str]]:
+    """The URDF as MuJoCo can read it, and a note for everything changed beyond dropping visuals."""
+    root, notes = cleaned_urdf(source, MESH_FORMATS)
     extension = ET.SubElement(root, "mujoco")
     ET.SubElement(
         extension,
