@@ -5,7 +5,9 @@ description: >
   and by our foot-trajectory IK, played open loop and tracked by residual PPO policies: the default `faithful`
   task (with and without the PCA motion reward) and, for comparison, the paper's own task (`--task paper`); then
   one generalist policy over all three motions, and leave-one-out policies trained on two motions and evaluated on
-  the third, each on the budget of one specialist. One training seed per cell on a fixed wall-clock budget, so the
+  the third, each on the budget of one specialist; and the default task with domain randomisation (`--task robust`).
+  Every cell is also scored under the robustness protocol's sweep (friction, payload, latency, motor strength,
+  pushes) and played in PyBullet (sim-to-sim). One training seed per cell on a fixed wall-clock budget, so the
   numbers are for these 2-core machines and a short budget, not the paper's 80M steps.
 dataset: sample
 motions: [trot forward slowly, trot backward slowly, bound forward slowly]
@@ -19,6 +21,9 @@ methods:
   - {name: PPO paper task (mask), retarget: mask, policy: ppo, task: paper}
   - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
   - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others}
+  - {name: PPO + DR (mask), retarget: mask, policy: ppo, task: robust}
 seeds: [0]
 budget:
   minutes: 6
+protocol: robustness   # the default protocol's rollouts (3 seeds) plus the robustness sweep (docs/metrics.md)
+engines: [pybullet]    # every cell also played in PyBullet
