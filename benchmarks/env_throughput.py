@@ -3,8 +3,10 @@
 For 1 and 2 threads: raw physics steps/s (1 thread: a plain ``mj_step`` loop; 2 threads: ``mujoco.rollout`` of the
 same copies, nothing else), and the environment's policy steps/s times its 20 physics substeps (rollout, torque
 and contact read-back, rewards, observations, resets). Goal: the environment reaches at least 0.8 of raw.
+``--tasks faithful,robust`` also measures the environment under domain randomisation (per-copy models, latency,
+pushes, observation noise), side by side in the same run.
 
-Usage: ``python benchmarks/env_throughput.py [--robot solo8] [--envs 32] [--steps 100]``
+Usage: ``python benchmarks/env_throughput.py [--robot solo8] [--envs 32] [--steps 100] [--tasks faithful]``
 """
 
 from __future__ import annotations
@@ -63,6 +65,7 @@ def main() -> None:
     parser.add_argument("--robot", default="solo8")
     parser.add_argument("--envs", type=int, default=32)
     parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--tasks", default="faithful", help="comma list of tasks (names or YAML paths), each measured in turn")
     args = parser.parse_args()
     store = MotionStore(Path(tempfile.mkdtemp()) / "store")
     ingest(None, store)
@@ -70,16 +73,17 @@ def main() -> None:
     (motion,) = retarget_many(store, args.robot, "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
     sim, reference = load_sim_model(args.robot), load_reference(store, args.robot, motion.motion_id)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; {args.robot}, {args.envs} copies, {args.steps} policy steps")
-    print("| threads | raw physics steps/s | env policy steps/s | env physics steps/s | env / raw |")
-    print("|---|---|---|---|---|")
+    print("| task | threads | raw physics steps/s | env policy steps/s | env physics steps/s | env / raw |")
+    print("|---|---|---|---|---|---|")
     for threads in (1, 2):
-        task = load_task().model_copy(update={"threads": threads})
-        env = ImitationEnv(sim, reference, task, args.envs)
-        raw_rate = raw_steps_per_second(env, threads, args.steps)
-        policy_rate = env_steps_per_second(env, args.steps)
-        physics = policy_rate * env.substeps
-        print(f"| {threads} | {raw_rate:,.0f} | {policy_rate:,.0f} | {physics:,.0f} | {physics / raw_rate:.2f} |", flush=True)
-        env.batch.close()
+        for name in args.tasks.split(","):
+            task = load_task(name).model_copy(update={"threads": threads})
+            env = ImitationEnv(sim, reference, task, args.envs)
+            raw_rate = raw_steps_per_second(env, threads, args.steps)
+            policy_rate = env_steps_per_second(env, args.steps)
+            physics = policy_rate * env.substeps
+            print(f"| {name} | {threads} | {raw_rate:,.0f} | {policy_rate:,.0f} | {physics:,.0f} | {physics / raw_rate:.2f} |", flush=True)
+            env.batch.close()
 
 
 if __name__ == "__main__":

@@ -68,11 +68,15 @@ def test_every_task_key_is_in_the_train_doc():
     from robomimic_xfer.sim.task import TaskConfig
 
     text = (DOCS / "train.md").read_text()
-    keys = []
-    for name, field in TaskConfig.model_fields.items():
-        sub = getattr(field.annotation, "model_fields", None)
-        keys += [f"{name}.{key}" for key in sub] if sub else [name]
-    assert not [key for key in keys if f"| `{key}` |" not in text]
+
+    def leaves(model, prefix: str = "") -> list[str]:
+        found = []
+        for name, field in model.model_fields.items():
+            sub = field.annotation if hasattr(field.annotation, "model_fields") else None
+            found += leaves(sub, f"{prefix}{name}.") if sub else [f"{prefix}{name}"]
+        return found
+
+    assert not [key for key in leaves(TaskConfig) if f"| `{key}` |" not in text]
 
 
 def test_every_protocol_key_and_metric_is_in_the_metrics_doc():

@@ -158,3 +158,26 @@ def test_tables_record_the_versions_they_were_written_with_and_check_names_diffe
     assert version_differences(document) == []
     older = document | {"versions": document["versions"] | {"torch": "1.0.0"}}
     assert version_differences(older) == [f"torch: tables made with 1.0.0, installed {installed_versions()['torch']}"]
+
+
+def test_robustness_and_other_engines_become_columns(tiny_suite):
+    from robomimic_xfer.evaluate.result import Robustness, SweepPoint
+
+    results = typed(fake_results(tiny_suite, NONFOOT))
+    point = SweepPoint(value=0.4, falls=1, nonfoot_contact_fraction=0.1, contact_match=0.8, joint_rmse_rad=0.1)
+    scores = {"open loop (mask)": 0.0, "open loop (ik)": 0.25, "PPO (mask)": 0.75, "PPO + PCA (mask)": 0.5}
+    results = [result.model_copy(update={
+        "robustness": Robustness(score=scores[result.cell.method["name"]], rollouts=4, factors={"friction": [point]}),
+        "sim2sim": {"pybullet": {"contact_match": 0.6, "nonfoot_contact_fraction": 0.01, "joint_rmse_rad": 0.2, "falls": 0}},
+        "protocol": result.protocol.model_copy(update={"sweep": {"friction": [0.4]}}),
+    }) for result in results]
+    document = leaderboard_document(tiny_suite, results)
+    assert document["cells"][2]["robustness_score"] == 0.75 and document["cells"][2]["sim2sim"]["pybullet"]["falls"] == 0
+    markdown = render_markdown(document)
+    header = next(line for line in markdown.splitlines() if line.startswith("| method"))
+    assert "| robust. (%) | pybullet contact match (%) | pybullet non-foot (%) | pybullet joint RMSE (rad) | pybullet falls (rollouts) |" in header
+    row = next(line for line in markdown.splitlines() if line.startswith("| PPO (mask)"))
+    assert "| **75.0** | **60.0** | **1.0** | **0.200** | **0** |" in row
+    assert "Robustness (`robust.`)" in markdown and "friction 0.4" in markdown and "Sim-to-sim" in markdown
+    plain = render_markdown(leaderboard_document(tiny_suite, typed(fake_results(tiny_suite, NONFOOT))))
+    assert "robust." not in plain and "pybullet" not in plain

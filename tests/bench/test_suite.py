@@ -52,6 +52,10 @@ def test_digest_follows_the_content(tmp_path):
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "others"}]},
      r"train on the other motions \(train_on: others\): the suite needs two motions or more"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "all"}]}, r"methods.0.train_on: Input should be 'motion', 'suite' or 'others'"),
+
+    ({"protocol": "nope"}, r"tiny.yaml: protocol: .*no protocol 'nope'; shipped protocols: default, robustness"),
+    ({"protocol": {"sweep": {"gravity": [1.0]}}}, r"tiny.yaml: protocol: .*unknown factor\(s\) gravity"),
+    ({"engines": ["mujoco"]}, r"tiny.yaml: engines: .*unknown engine\(s\) mujoco; expected some of pybullet \(cells always play in mujoco\)"),
 ])
 def test_bad_suites_are_named(tmp_path, changes, message):
     with pytest.raises(ConfigError, match=message):
@@ -98,3 +102,26 @@ def test_each_method_trains_on_its_motion_the_suite_or_the_others(tmp_path):
     units = training_groups(list(jobs.values()))  # the generalist's three cells run as one unit, every other cell alone
     assert sorted(len(unit) for unit in units) == [1] * 6 + [3]
     assert len({job.digest for job in jobs.values()}) == len(jobs)
+
+
+def test_a_suite_names_a_shipped_protocol_and_other_engines(tmp_path):
+    from robomimic_xfer.evaluate.protocol import load_protocol
+
+    loaded = write_suite(tmp_path, protocol="robustness", engines=["pybullet"])
+    job = cell_job(loaded, cells(loaded.suite)[0], {label: "ref" for label in loaded.suite.motions}, tmp_path, tmp_path, 1)
+    assert load_protocol(**job.protocol) == load_protocol("robustness").model_copy(update={"threads": 2})
+    assert job.engines == ["pybullet"]
+    plain = write_suite(tmp_path)
+    plain_job = cell_job(plain, cells(plain.suite)[0], {label: "ref" for label in plain.suite.motions}, tmp_path, tmp_path, 1)
+    assert plain_job.protocol == {"seeds": [0], "gain_scales": [1.0]} and plain_job.engines == [] and plain_job.digest != job.digest
+
+
+def test_cell_digest_ignores_task_keys_at_their_defaults(tmp_path):
+    """A key added to the task schema with a neutral default (as ``randomization`` was) leaves finished cells valid."""
+    (tmp_path / "explicit.yaml").write_text("extends: faithful\nrandomization: {}\n")
+    implicit = write_suite(tmp_path)
+    explicit = write_suite(tmp_path, task="explicit.yaml")
+    robust = write_suite(tmp_path, task="robust")
+    digests = [cell_job(loaded, cells(loaded.suite)[-1], {label: "ref" for label in loaded.suite.motions}, tmp_path, tmp_path, 1).digest
+               for loaded in (implicit, explicit, robust)]
+    assert digests[0] == digests[1] != digests[2]

@@ -19,7 +19,7 @@ from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate.harness import training_summary
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.run_dir import RunDir
-from robomimic_xfer.sim.task import load_task, task_path, with_overrides
+from robomimic_xfer.sim.task import TaskConfig, load_task, task_path, with_overrides
 from robomimic_xfer.store.selection import select_motions
 from robomimic_xfer.train.runner import UNBOUNDED_ITERATIONS, TrainingInterrupted, TrainRequest, train, with_budget
 from robomimic_xfer.yaml_config import ConfigError
@@ -130,7 +130,7 @@ def test_shipped_tasks_paper_and_faithful():
     assert (paper.rewards.joint_error, paper.rewards.foot_contact_match, paper.observation.reference_frames) == ("norm", "all", 0)
     assert not paper.reference_state_init and paper.terminations.joint_rmse_rad is None
     assert faithful.reference_state_init and faithful.terminations.joint_rmse_rad is not None
-    with pytest.raises(ConfigError, match="no task 'fast'; shipped tasks: faithful, paper"):
+    with pytest.raises(ConfigError, match="no task 'fast'; shipped tasks: faithful, paper, robust"):
         load_task("fast")
 
 
@@ -152,6 +152,17 @@ def test_train_command_takes_a_shipped_task_by_name(solo8_motion, tmp_path):
     assert result.exit_code == 0, result.output
     config = json.loads((tmp_path / "paper" / "config.json").read_text())
     assert config["task"]["rewards"]["weights"]["action_difference"] == 0.2 and config["observation_size"] == 22
+
+
+def test_a_randomised_run_records_its_ranges_in_the_config(solo8_motion, tmp_path):
+    """``--task robust``: the run's config.json holds the randomisation it trained under, and reads back as it."""
+    store, motion_id = solo8_motion
+    result = CliRunner().invoke(app, ["train", "--robot", "solo8", "--motion", motion_id, "--task", "robust", "--iterations", "1",
+                                      "--envs", "4", "--no-record", "--run-dir", str(tmp_path / "robust"), "--store", str(store.root)])
+    assert result.exit_code == 0, result.output
+    config = RunDir(tmp_path / "robust").read_config()
+    assert config["task"]["randomization"]["friction"] == [0.5, 1.25]
+    assert TaskConfig.model_validate(config["task"]).randomization == load_task("robust").randomization
 
 
 def test_a_new_run_never_overwrites_a_folder_and_force_moves_it_aside(solo8_motion, tmp_path):
