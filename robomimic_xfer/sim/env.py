@@ -78,7 +78,7 @@ class ImitationEnv:
         self.sampler = MotionSampler(self.library.motions, sampling.kind, sampling.uniform_share, sampling.smoothing, self.rng)
         # a stream of its own, so randomisation leaves the motion draws and reset frames as they are without it
         self.randomizer = Randomizer(task.randomization, sim, envs, 1.0 / self.fps, np.random.default_rng((seed, 1)), factors)
-        self.target_history = np.zeros((envs, self.randomizer.history_length(envs), 2, self.dof))  # (joint, velocity) targets, newest first
+        self.target_history = np.zeros((envs, self.randomizer.history_length(), 2, self.dof))  # (joint, velocity) targets, newest first
         self.pca = pca if task.pca.enabled else None
         limits = np.array([joint.torque_limit for joint in sim.morphology.joints])
         self.torque_limits = limits

@@ -155,7 +155,7 @@ class Randomizer:
         index = whole[:, None] + older
         return history[np.arange(envs)[:, None], index]
 
-    def history_length(self, envs: int) -> int:
+    def history_length(self) -> int:
         """Policy steps of targets to keep: the largest latency's whole steps, plus two."""
         if not self.latency:
             return 1

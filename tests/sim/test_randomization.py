@@ -90,10 +90,18 @@ def test_each_factor_changes_its_model_fields_only(solo8, factor, value, changes
         assert np.allclose(randomizer.torque_limits(np.ones(8)), 1.0) and randomizer.pd_scale()[0] == pytest.approx(1.1)
 
 
+def test_centre_of_mass_offset_moves_the_base_inertial_frame_only(solo8):
+    randomizer = Randomizer(Randomization(com_offset_m=0.02), solo8, 4, 0.02, np.random.default_rng(0))
+    randomizer.draw(np.arange(4))
+    offsets = np.array([model.body_ipos[1] - solo8.model.body_ipos[1] for model in randomizer.models])
+    assert np.allclose(offsets, randomizer.com_offset) and np.all(np.abs(offsets) <= 0.02) and np.abs(offsets).max() > 0.005
+    assert all(_changed(model, solo8.model) == {"body_ipos"} for model in randomizer.models)
+
+
 @pytest.mark.parametrize("latency_ms, older_substeps, whole_steps", [(0, 0, 0), (5, 5, 0), (20, 0, 1), (25, 5, 1), (45, 5, 2)])
 def test_latency_delays_targets_by_whole_steps_then_physics_steps(solo8, latency_ms, older_substeps, whole_steps):
     randomizer = _fixed(solo8, latency_ms=latency_ms)
-    history = np.arange(randomizer.history_length(1))[None, :, None].astype(float)  # entry k: the targets of k steps ago
+    history = np.arange(randomizer.history_length())[None, :, None].astype(float)  # entry k: the targets of k steps ago
     applied = randomizer.delayed(history, 20)[0, :, 0]
     expected = np.r_[np.full(older_substeps, whole_steps + 1), np.full(20 - older_substeps, whole_steps)]
     assert np.array_equal(applied, expected)
