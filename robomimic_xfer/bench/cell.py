@@ -90,8 +90,7 @@ def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
     written to its cell's ``result.json``."""
     import torch
 
-    from ..evaluate import EvalProtocol, evaluate_open_loop, evaluate_run, load_protocol
-    from ..evaluate.engines import DEFAULT_ENGINE
+    from ..evaluate import load_protocol
     from ..retarget.pipeline import source_replay
     from ..sim.task import TaskConfig
     from ..store import MotionStore
@@ -104,26 +103,33 @@ def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
     store, method, budget = MotionStore(Path(first.store)), first.method, first.budget
     protocol = load_protocol(**(first.protocol | {"threads": first.threads}))
     task = TaskConfig.model_validate(first.task).model_copy(update={"threads": first.threads})
-    if method["policy"] == "ppo":
+    run = None if method["policy"] == "open-loop" else Path(first.run_folder)
+    if run is not None:
         task, budget_s = with_budget(task, budget["iterations"], budget["minutes"], budget["envs"])
         task = task.model_copy(update={"pca": task.pca.model_copy(update={"enabled": method["pca"]})})
-        run = Path(first.run_folder)
         shutil.rmtree(run, ignore_errors=True)  # an interrupted run starts again from scratch
         train(TrainRequest(first.robot, first.train_motion_ids, task, run, seed=first.seed, budget_s=budget_s), store)
+    nominal = protocol.model_copy(update={"sweep": {}})  # other engines: the nominal rollouts (the sweep is MuJoCo's)
     results = []
     for job in jobs:
-        def evaluate(engine: str, played: EvalProtocol) -> EvalResult:
-            if method["policy"] == "open-loop":
-                return evaluate_open_loop(store, job.robot, job.motion_id, played, task, engine=engine)
-            return evaluate_run(run, store, played, motion_id=job.motion_id, engine=engine)
-
-        result = evaluate(DEFAULT_ENGINE, protocol)
-        nominal = protocol.model_copy(update={"sweep": {}})  # the sweep plays in MuJoCo only
-        sim2sim = {engine: evaluate(engine, nominal).metrics for engine in job.engines}
+        result = _evaluate(job, store, protocol, task, run)
+        sim2sim = {engine: _evaluate(job, store, nominal, task, run, engine).metrics for engine in job.engines}
         result = result.model_copy(update={"replay": source_replay(store, job.motion_id), "cell": job.record(), "sim2sim": sim2sim or None})
         result.write(Path(job.folder) / RESULT_FILE)
         results.append(result)
     return results
+
+
+def _evaluate(job: CellJob, store, protocol, task, run: Path | None, engine: str | None = None) -> EvalResult:
+    """``job``'s cell evaluated in ``engine`` (default: the cells' own, MuJoCo): the open-loop baseline, or the policy
+    of ``run`` against its open-loop baseline; in another engine only the metrics are kept, so no baseline."""
+    from ..evaluate import evaluate_open_loop, evaluate_run
+    from ..evaluate.engines import DEFAULT_ENGINE
+
+    engine = engine or DEFAULT_ENGINE
+    if run is None:
+        return evaluate_open_loop(store, job.robot, job.motion_id, protocol, task, engine=engine)
+    return evaluate_run(run, store, protocol, motion_id=job.motion_id, engine=engine, against_open_loop=engine == DEFAULT_ENGINE)
 
 
 def method_of_run(run_dir: Path) -> str | None:

@@ -14,11 +14,7 @@ from typing import TYPE_CHECKING, Callable
 from ..errors import XferError
 
 if TYPE_CHECKING:
-    from ..robots.mjcf import SimModel
-    from ..sim.reference import Reference
-    from ..sim.task import TaskConfig
-    from .protocol import EvalProtocol
-    from .recording import Policy, Rollouts
+    from .recording import Rollouts
 
 DEFAULT_ENGINE = "mujoco"
 
@@ -31,11 +27,6 @@ class Engine:
     module: str  # where its recorder lives (imported when first used, so an absent extra fails only then)
     function: str
     requires: tuple[str, ...] = ()  # modules it imports, checked before the recorder is returned
-
-    def record(self, sim: "SimModel", reference: "Reference", task: "TaskConfig", protocol: "EvalProtocol",
-               policy: "Policy | None" = None) -> "Rollouts":
-        """Every (gain scale, seed) rollout of ``policy`` (None: open loop) on ``reference`` in this engine."""
-        return engine_recorder(self.name)(sim, reference, task, protocol, policy)
 
 
 ENGINES = {

@@ -51,15 +51,16 @@ def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol:
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
-                 rollouts_out: Path | None = None, motion_id: str | None = None, engine: str = DEFAULT_ENGINE) -> EvalResult:
+                 rollouts_out: Path | None = None, motion_id: str | None = None, engine: str = DEFAULT_ENGINE,
+                 against_open_loop: bool = True) -> EvalResult:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
     ``motion_id`` (any retargeted motion of the run's robot, trained on or not; default: the run's one motion),
-    against the open-loop baseline of the same reference: ``open_loop`` holds the baseline's tracking metrics and
-    ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks at least as well everywhere).
-    ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
+    against the open-loop baseline of the same reference (unless ``against_open_loop`` is False): ``open_loop`` holds
+    the baseline's tracking metrics and ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks
+    at least as well everywhere). ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
     subject = run_subject(run_dir, policy_format, motion_id and store.row(motion_id)["motion_id"])
     result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
-                                         run_dir, against_open_loop=True, rollouts_out=rollouts_out, engine=engine)
+                                         run_dir, against_open_loop=against_open_loop, rollouts_out=rollouts_out, engine=engine)
     return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 

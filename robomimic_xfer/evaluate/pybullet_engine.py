@@ -266,17 +266,6 @@ class BulletRobot:
         states = self.pb.getLinkStates(self.robot, self.foot_links, computeForwardKinematics=True, physicsClientId=self.client)
         return np.array([s[4] for s in states])
 
-    def link_frame_positions(self) -> dict[str, np.ndarray]:
-        """Every link's URDF frame in the world, by link name (MuJoCo's ``xpos`` of the body of that name)."""
-        positions = {}
-        for name, link in self.link_of.items():
-            if link < 0:
-                positions[name] = self.state().base_pos
-            else:
-                positions[name] = np.array(self.pb.getLinkState(self.robot, link, computeForwardKinematics=True,
-                                                                physicsClientId=self.client)[4])
-        return positions
-
     # --- physics ---
     def pd_torque(self, q_target: np.ndarray, qdot_target: np.ndarray, q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
         """The MuJoCo actuators' force: kp (q_target - q) + kd (qdot_target - qdot), clipped to the torque limits."""

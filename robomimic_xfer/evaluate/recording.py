@@ -49,11 +49,6 @@ class Rollouts:
     def frames(self) -> int:
         return self.joint_pos.shape[1]
 
-    def select(self, rollouts: np.ndarray) -> "Rollouts":
-        """The rollouts of index ``rollouts`` only."""
-        arrays = {name: getattr(self, name)[rollouts] for name in self.__dataclass_fields__ if name not in ("fps", "physics_dt", "rewards")}
-        return Rollouts(fps=self.fps, physics_dt=self.physics_dt, rewards={k: v[rollouts] for k, v in self.rewards.items()}, **arrays)
-
 
 def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
     """Every (gain scale, seed) rollout of ``policy`` on ``reference``, in that order."""

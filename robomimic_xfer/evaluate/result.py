@@ -16,7 +16,8 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from ..atomic import write_text_atomic
 from ..errors import XferError
 from ..sim.task import TaskConfig
-from .protocol import EvalProtocol
+from .engines import DEFAULT_ENGINE
+from .protocol import DEFAULT_PROTOCOL_NAME, EvalProtocol, shipped_protocols
 
 RESULT_SCHEMA_VERSION = 1
 
@@ -25,9 +26,6 @@ def result_file_name(stem: str, protocol: str | None, engine: str) -> str:
     """Where ``xfer eval`` writes a result by default: ``<stem>.json`` (``eval``, ``eval-<motion>``,
     ``<motion>-open-loop``), with ``-<protocol>`` added for a shipped protocol other than the default (by name, not a
     YAML path) and ``-<engine>`` for an engine other than the default, so those evaluations keep their own files."""
-    from .engines import DEFAULT_ENGINE
-    from .protocol import DEFAULT_PROTOCOL_NAME, shipped_protocols
-
     parts = [stem]
     if protocol in shipped_protocols() and protocol != DEFAULT_PROTOCOL_NAME:
         parts.append(protocol)

@@ -24,19 +24,18 @@ from ..yaml_config import StrictModel
 @dataclass(frozen=True)
 class Factor:
     name: str
-    unit: str
     nominal: float  # the value of the unperturbed model
     model: bool  # changes the MuJoCo model (a per-copy copy of it)
     summary: str
 
 
 FACTORS = {factor.name: factor for factor in (
-    Factor("friction", "", 1.0, True, "sliding friction coefficient of every contact (the models' own is 1.0)"),
-    Factor("payload_fraction", "of the robot's mass", 0.0, True, "mass added to the base at its centre of mass"),
-    Factor("motor_strength", "", 1.0, True, "every applied torque, and the torque limits, times this"),
-    Factor("pd_gains", "", 1.0, True, "kp and kd times this"),
-    Factor("latency_ms", "ms", 0.0, False, "PD targets applied this late: whole policy steps, then physics steps"),
-    Factor("push_mps", "m/s", 0.0, False, "each push changes the base's horizontal velocity by this much"),
+    Factor("friction", 1.0, True, "sliding friction coefficient of every contact (the models' own is 1.0)"),
+    Factor("payload_fraction", 0.0, True, "mass added to the base at its centre of mass, as a fraction of the robot's mass"),
+    Factor("motor_strength", 1.0, True, "every applied torque, and the torque limits, times this"),
+    Factor("pd_gains", 1.0, True, "kp and kd times this"),
+    Factor("latency_ms", 0.0, False, "PD targets applied this many ms late: whole policy steps, then physics steps"),
+    Factor("push_mps", 0.0, False, "each push changes the base's horizontal velocity by this much (m/s)"),
 )}
 
 
@@ -95,7 +94,7 @@ class Randomizer:
 
     def __init__(self, config: Randomization, sim: SimModel, envs: int, policy_dt: float, rng: np.random.Generator,
                  fixed: dict[str, np.ndarray] | None = None):
-        self.config, self.sim, self.rng = config, sim, rng
+        self.config, self.rng = config, rng
         self.policy_dt, self.physics_dt = policy_dt, float(sim.model.opt.timestep)
         self.values = nominal_factors(envs)
         self.com_offset = np.zeros((envs, 3))
