@@ -6,7 +6,12 @@ and contact read-back, rewards, observations, resets). Goal: the environment rea
 ``--tasks faithful,robust`` also measures the environment under domain randomisation (per-copy models, latency,
 pushes, observation noise), side by side in the same run.
 
-Usage: ``python benchmarks/env_throughput.py [--robot solo8] [--envs 32] [--steps 100] [--tasks faithful]``
+``--backend warp --envs N [N ...] [--device cuda:0]`` measures the MuJoCo Warp backend instead: for each N, the
+environment's policy steps/s on the device against the C environment's on 2 threads with the same N copies, side by
+side in the same run (and Warp's raw physics: ``mjw.step`` of the same worlds alone).
+
+Usage: ``python benchmarks/env_throughput.py [--robot solo8] [--envs 32] [--steps 100] [--tasks faithful]
+[--backend mujoco|warp] [--device DEVICE]``
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ import numpy as np
 from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.robots import load_sim_model
+from robomimic_xfer.sim.backends import BACKENDS, check_backend
 from robomimic_xfer.sim.batch import BatchSim
 from robomimic_xfer.sim.env import ImitationEnv
 from robomimic_xfer.sim.reference import load_reference
@@ -60,25 +66,68 @@ def env_steps_per_second(env: ImitationEnv, steps: int) -> float:
     return env.num_envs * steps / (time.perf_counter() - start)
 
 
+def warp_raw_steps_per_second(env: ImitationEnv, steps: int) -> float:
+    """Physics steps/s of the Warp backend's worlds alone: ``mjw.step`` from the environment's states, nothing else."""
+    import mujoco_warp as mjw
+    import warp as wp
+
+    batch = env.batch
+    batch.step(env.states, np.tile(env.sim.pd_ctrl(env.library.joint_pos[0, 0]), (env.num_envs, 1)), 1)  # states and controls in
+    batch.sync()
+    start = time.perf_counter()
+    with wp.ScopedDevice(batch.device):
+        for _ in range(steps * env.substeps):
+            mjw.step(batch.device_model, batch.device_data)
+    batch.sync()
+    return env.num_envs * steps * env.substeps / (time.perf_counter() - start)
+
+
+def compare_warp(sim, reference, args) -> None:
+    """The Warp backend against the C environment (2 threads), for each number of copies."""
+    print("| copies | C env policy steps/s (2 threads) | warp env policy steps/s | warp / C | warp raw physics steps/s |")
+    print("|---|---|---|---|---|")
+    for envs in args.envs:
+        task = load_task(args.tasks.split(",")[0]).model_copy(update={"threads": 2})
+        cpu = ImitationEnv(sim, reference, task, envs)
+        cpu_rate = env_steps_per_second(cpu, args.steps)
+        cpu.batch.close()
+        warp = ImitationEnv(sim, reference, task.model_copy(update={"backend": "warp", "device": args.device}), envs)
+        env_steps_per_second(warp, 1)  # compiles Warp's kernels for this device (cached afterwards)
+        warp_rate = env_steps_per_second(warp, args.steps)
+        raw = warp_raw_steps_per_second(warp, args.steps)
+        print(f"| {envs} | {cpu_rate:,.0f} | {warp_rate:,.0f} | {warp_rate / cpu_rate:.2f} | {raw:,.0f} |", flush=True)
+        warp.batch.close()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--robot", default="solo8")
-    parser.add_argument("--envs", type=int, default=32)
+    parser.add_argument("--envs", type=int, nargs="+", default=[32], help="copies (with --backend warp: one row per value)")
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--tasks", default="faithful", help="comma list of tasks (names or YAML paths), each measured in turn")
+    parser.add_argument("--backend", default="mujoco", choices=sorted(BACKENDS))
+    parser.add_argument("--device", default=None, help="with --backend warp: the Warp device (default the first CUDA GPU)")
     args = parser.parse_args()
+    device = check_backend(args.backend, args.device)
     store = MotionStore(Path(tempfile.mkdtemp()) / "store")
     ingest(None, store)
     raw = store.catalog(stage="raw")
     (motion,) = retarget_many(store, args.robot, "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
     sim, reference = load_sim_model(args.robot), load_reference(store, args.robot, motion.motion_id)
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores; {args.robot}, {args.envs} copies, {args.steps} policy steps")
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores; {args.robot}, {args.envs} copies, {args.steps} policy steps"
+          + (f", warp on {device}" if device else ""))
+    if args.backend == "warp":
+        compare_warp(sim, reference, args)
+        return
+    if len(args.envs) > 1:
+        parser.error("several --envs values are for --backend warp")
+    (envs,) = args.envs
     print("| task | threads | raw physics steps/s | env policy steps/s | env physics steps/s | env / raw |")
     print("|---|---|---|---|---|---|")
     for threads in (1, 2):
         for name in args.tasks.split(","):
             task = load_task(name).model_copy(update={"threads": threads})
-            env = ImitationEnv(sim, reference, task, args.envs)
+            env = ImitationEnv(sim, reference, task, envs)
             raw_rate = raw_steps_per_second(env, threads, args.steps)
             policy_rate = env_steps_per_second(env, args.steps)
             physics = policy_rate * env.substeps

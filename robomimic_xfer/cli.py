@@ -22,6 +22,7 @@ from .export import EXPORT_FORMATS
 from .lerobot_layout import WRITABLE_VERSIONS, check_new_folder
 from .loaders import LOADERS
 from .retarget.methods import RETARGET_METHODS, methods_help
+from .sim.backends import BACKENDS, Simulation, backend_help
 from .sim.task import DEFAULT_TASK_NAME, shipped_tasks
 from .store import DEFAULT_STORE, STORE_ENV, MotionStore
 from .store.selection import select_motions
@@ -36,6 +37,7 @@ app = typer.Typer(
 out = Console(width=None if sys.stdout.isatty() else 160)
 err = Console(stderr=True)
 
+DeviceOption = Annotated[Optional[str], typer.Option(help="With --backend warp: the Warp device (default the first CUDA GPU; cpu runs Warp on the CPU, slowly).", show_default=False)]
 StoreOption = Annotated[
     Path,
     typer.Option("--store", envvar=STORE_ENV, help=f"Motion store folder (default ./{DEFAULT_STORE}, or ${STORE_ENV})."),
@@ -208,6 +210,8 @@ def train(
     force: Annotated[bool, typer.Option("--force", help="If --run-dir has content, move it aside (to <folder>.old-<time>) instead of refusing.")] = False,
     checkpoint_minutes: Annotated[float, typer.Option(min=0.1, help="Also checkpoint whenever this many minutes passed since the last checkpoint.")] = 5.0,
     record: Annotated[bool, typer.Option("--record/--no-record", help="Log the training curves live to RUN_DIR/training.rrd (Rerun).")] = True,
+    backend: Annotated[Optional[str], typer.Option(help=f"Simulation backend (default: the task's, mujoco): {backend_help()}.", show_default=False)] = None,
+    device: DeviceOption = None,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Train a residual imitation policy with PPO on a retargeted motion (--motion) or one policy on several
@@ -228,6 +232,8 @@ def train(
     config, budget_s = with_budget(load_task(task), iterations or PRESETS.get(preset or ""), minutes, envs)
     ppo = config.ppo
     config = config.model_copy(update={"pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
+    if backend is not None or device is not None:
+        config = _simulation(backend, device, config.backend).applied_to(config)
     motion_store = MotionStore.existing(store)
     target = load_morphology(robot).robot
     if motion is not None:
@@ -252,6 +258,18 @@ def train(
 
         policy = run_training(request, motion_store, report)
     out.print(f"trained {target} on {', '.join(motion_ids)}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
+
+
+def _simulation(backend: str | None, device: str | None, default: str) -> Simulation:
+    """``--backend`` (else ``default``) and ``--device``, checked: an unknown backend, a missing extra or an absent
+    device is an error before any work starts."""
+    from .sim.backends import check_backend
+
+    chosen = backend or default
+    if chosen not in BACKENDS:
+        raise XferError(f"--backend {chosen!r}: expected one of {', '.join(BACKENDS)}")
+    check_backend(chosen, device)
+    return Simulation(chosen, device)
 
 
 def _check_output_file(path: Path | None, option: str) -> None:
@@ -288,6 +306,8 @@ def eval_(
     output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
     policy: Annotated[str, typer.Option("--policy", help=f"Which exported policy file of RUN_DIR to run: {', '.join(POLICY_FORMATS)}.")] = "torchscript",
     export_rollouts: Annotated[Optional[Path], typer.Option("--export-rollouts", help="Also write the rollouts to this new folder as a LeRobot dataset.", show_default=False)] = None,
+    backend: Annotated[Optional[str], typer.Option(help=f"With --engine mujoco, the simulation backend (default: the run's, or mujoco): {backend_help()}.", show_default=False)] = None,
+    device: DeviceOption = None,
     store: StoreOption = Path(DEFAULT_STORE),
 ) -> None:
     """Score a trained run, or the open-loop baseline, on its reference under the fixed protocol; write a JSON result."""
@@ -299,6 +319,7 @@ def eval_(
     if export_rollouts is not None:
         check_new_folder(export_rollouts)
     settings = load_protocol(protocol)
+    simulation = None if backend is None and device is None else _simulation(backend, device, "mujoco")
     motion_store = MotionStore.existing(store)
     if (run_dir is None) == (baseline is None):
         raise XferError("give either RUN_DIR or --baseline open-loop (with --robot and --motion)")
@@ -309,11 +330,13 @@ def eval_(
             raise XferError("--baseline open-loop needs --robot and --motion")
         motion_id = _retargeted(motion_store, robot, motion, method)
         with err.status(f"evaluating the open-loop baseline on {motion_id} ({settings.rollouts} rollouts)"):
-            result = evaluate_open_loop(motion_store, robot, motion_id, settings, rollouts_out=export_rollouts, engine=engine)
+            result = evaluate_open_loop(motion_store, robot, motion_id, settings, rollouts_out=export_rollouts, engine=engine,
+                                        simulation=simulation)
         output = output or Path("runs") / "eval" / result_file_name(f"{motion_id}-open-loop", protocol, engine)
     else:
         with err.status(f"evaluating {run_dir}{f' on {motion}' if motion else ''} ({settings.rollouts} rollouts)"):
-            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts, motion_id=motion, engine=engine)
+            result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts, motion_id=motion, engine=engine,
+                                  simulation=simulation)
         output = output or run_dir / result_file_name("eval" if motion is None else f"eval-{result.motion_id}", protocol, engine)
     result.write(output)
     out.print(metrics_table(result))

@@ -14,6 +14,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ..shipped import installed_copy, shipped_dir
+from ..sim.backends import BACKENDS, DEFAULT_BACKEND, Simulation
 from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 LEADERBOARDS_DIR = shipped_dir("leaderboards")
@@ -73,6 +74,8 @@ class Suite(StrictModel):
     task: str | None = None  # a shipped task's name or a task YAML relative to the suite file (default: faithful)
     protocol: dict | str = {}  # a shipped protocol's name, or overrides of the default protocol's keys (docs/metrics.md)
     engines: list[str] = []  # other simulators every cell is also evaluated in (sim-to-sim): names of ENGINES
+    backend: Literal[tuple(BACKENDS)] = DEFAULT_BACKEND  # type: ignore[valid-type]  # the simulation backend cells train and play on
+    device: str | None = None  # its device (warp: default the first CUDA GPU)
 
     @field_validator("protocol")
     @classmethod
@@ -144,7 +147,10 @@ class LoadedSuite:
         """``method``'s task, overrides applied (a ``TaskConfig``)."""
         from ..sim.task import load_task, with_overrides
 
-        return with_overrides(load_task(self.task_path(method)), method.overrides, f"{self.path}: method {method.name!r}: overrides")
+        task = with_overrides(load_task(self.task_path(method)), method.overrides, f"{self.path}: method {method.name!r}: overrides")
+        if (self.suite.backend, self.suite.device) == (DEFAULT_BACKEND, None):
+            return task
+        return Simulation(self.suite.backend, self.suite.device).applied_to(task)
 
     @property
     def markdown_path(self) -> Path:

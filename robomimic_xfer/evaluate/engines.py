@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 from ..errors import XferError
+from ..extras import require_extra
 
 if TYPE_CHECKING:
     from .recording import Rollouts
@@ -42,10 +43,5 @@ def engine_recorder(name: str) -> Callable[..., "Rollouts"]:
     engine = ENGINES.get(name)
     if engine is None:
         raise XferError(f"unknown engine {name!r}; expected one of {', '.join(ENGINES)}")
-    for module in engine.requires:
-        try:
-            importlib.import_module(module)
-        except ImportError as exc:
-            raise XferError(f"engine {name!r} needs {module}, which is not installed: pip install 'robomimic-xfer[{engine.extra}]' "
-                            f"({exc})") from exc
+    require_extra(f"engine {name!r}", engine.requires, engine.extra)
     return getattr(importlib.import_module(engine.module), engine.function)

@@ -17,6 +17,7 @@ from .. import __version__
 from ..errors import XferError
 from ..robots import load_sim_model
 from ..run_dir import RunDir
+from ..sim.backends import Simulation
 from ..sim.pca import MotionPCA
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig, load_task
@@ -44,15 +45,16 @@ class RunSubject:
 
 
 def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig | None = None,
-                       rollouts_out: Path | None = None, engine: str = DEFAULT_ENGINE) -> EvalResult:
+                       rollouts_out: Path | None = None, engine: str = DEFAULT_ENGINE, simulation: Simulation | None = None) -> EvalResult:
     """The open-loop baseline: the PD tracks the retarget reference ``motion_id`` alone (zero correction).
     ``rollouts_out``: also write the rollouts there as a LeRobot dataset."""
-    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task(), rollouts_out=rollouts_out, engine=engine)[0]
+    return evaluation_with_rollouts(store, robot, motion_id, protocol, task or load_task(), rollouts_out=rollouts_out, engine=engine,
+                                    simulation=simulation)[0]
 
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
                  rollouts_out: Path | None = None, motion_id: str | None = None, engine: str = DEFAULT_ENGINE,
-                 against_open_loop: bool = True) -> EvalResult:
+                 against_open_loop: bool = True, simulation: Simulation | None = None) -> EvalResult:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
     ``motion_id`` (any retargeted motion of the run's robot, trained on or not; default: the run's one motion),
     against the open-loop baseline of the same reference (unless ``against_open_loop`` is False): ``open_loop`` holds
@@ -60,7 +62,8 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, poli
     at least as well everywhere). ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
     subject = run_subject(run_dir, policy_format, motion_id and store.row(motion_id)["motion_id"])
     result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
-                                         run_dir, against_open_loop=against_open_loop, rollouts_out=rollouts_out, engine=engine)
+                                         run_dir, against_open_loop=against_open_loop, rollouts_out=rollouts_out, engine=engine,
+                                         simulation=simulation)
     return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 
@@ -95,14 +98,19 @@ def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
 def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, protocol: EvalProtocol, task: TaskConfig,
                              policy: Policy | None = None, run_dir: Path | None = None,
                              against_open_loop: bool = False, rollouts_out: Path | None = None,
-                             engine: str = DEFAULT_ENGINE) -> tuple[EvalResult, Rollouts]:
+                             engine: str = DEFAULT_ENGINE, simulation: Simulation | None = None) -> tuple[EvalResult, Rollouts]:
     """The result (``training`` left None) and the recorded nominal rollouts of ``policy`` (None: open loop) on
-    ``motion_id``, played by ``engine``; ``against_open_loop`` also plays the open-loop baseline on the same model,
+    ``motion_id``, played by ``engine`` (MuJoCo on the task's simulation backend, or on ``simulation``'s where given);
+    ``against_open_loop`` also plays the open-loop baseline on the same model,
     engine and reference and adds ``open_loop`` (its tracking metrics) and ``worse_than_open_loop``; a protocol with
     a sweep adds ``robustness`` (MuJoCo only); ``rollouts_out`` also writes the rollouts there as a LeRobot dataset."""
     record = engine_recorder(engine)
     if protocol.sweep and engine != DEFAULT_ENGINE:
         raise XferError(f"the protocol's robustness sweep runs in {DEFAULT_ENGINE} only, not {engine}: use a protocol without a sweep")
+    if simulation is not None:
+        if engine != DEFAULT_ENGINE:
+            raise XferError(f"a simulation backend ({simulation.backend}) chooses how {DEFAULT_ENGINE} runs; engine {engine} has none")
+        task = simulation.applied_to(task)
     sim = load_sim_model(robot)
     reference = load_reference(store, robot, motion_id)
     pca_file = None if run_dir is None else RunDir(run_dir).pca_path

@@ -118,11 +118,16 @@ class SimModel:
     def ground_contacts_of(self, contacts: list[tuple[np.ndarray, np.ndarray]], feet_xpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``ground_contacts`` of many copies at once: ``contacts`` per copy (``contacts_of``) and each copy's foot
         frames (copies, 4, 3); returns feet down (copies, 4) bool and non-foot floor contacts (copies,)."""
-        copies = len(contacts)
         counts = [len(geoms) for geoms, _ in contacts]
-        owner = np.repeat(np.arange(copies), counts)
+        owner = np.repeat(np.arange(len(contacts)), counts)
         geoms = np.concatenate([g for g, _ in contacts]) if sum(counts) else np.empty((0, 2), dtype=np.int64)
         points = np.concatenate([p for _, p in contacts]) if sum(counts) else np.empty((0, 3))
+        return self.ground_contacts_flat(owner, geoms, points, feet_xpos)
+
+    def ground_contacts_flat(self, owner: np.ndarray, geoms: np.ndarray, points: np.ndarray, feet_xpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``ground_contacts_of`` with every copy's contacts in one list: ``owner`` (n,) the copy of each contact,
+        ``geoms`` (n, 2), ``points`` (n, 3), ``feet_xpos`` (copies, 4, 3)."""
+        copies = len(feet_xpos)
         floor, role = self.classify_contacts(geoms, points, feet_xpos[owner])
         foot = floor & (role >= 0)
         feet = np.zeros((copies, len(LEGS)), dtype=bool)

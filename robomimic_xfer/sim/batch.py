@@ -8,13 +8,17 @@ from ..robots.mjcf import SimModel
 
 
 class BatchSim:
-    """Steps ``(envs, nstate)`` full-physics states under constant controls; probes single states for contacts."""
+    """Steps ``(envs, nstate)`` full-physics states under constant controls in the C engine; reads every copy's
+    floor contacts; settles and probes single states. The ``mujoco`` backend (``backends.py``)."""
 
     def __init__(self, sim: SimModel, threads: int = 2):
         import mujoco
         from mujoco import rollout
 
+        from ..canonical import LEGS
+
         self.sim = sim
+        self.foot_bodies = np.array([sim.foot_bodies[leg] for leg in LEGS])
         self.model = sim.model
         self.spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         self.nstate = mujoco.mj_stateSize(self.model, self.spec)
@@ -37,6 +41,10 @@ class BatchSim:
         """(envs, substeps, nstate): the states after each physics step, controls (envs, nu) held throughout or
         (envs, substeps, nu) one per step. The solver starts from ``warmstart`` (envs, nv), zeros by default, so
         results do not depend on threads. ``models``: one ``MjModel`` per copy (domain randomisation), else this one."""
+        return self._rollout_step(states, ctrl, substeps, warmstart, models)
+
+    def _rollout_step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None,
+                      models: list | None = None) -> np.ndarray:
         if warmstart is None:
             warmstart = np.zeros((len(states), self.model.nv))
         controls = ctrl[:, None, :] if ctrl.ndim == 2 else ctrl
@@ -62,7 +70,19 @@ class BatchSim:
         steps = int(round(hold_s / self.model.opt.timestep))
         if steps == 0:
             return self.state_of(data)
-        return self.step(self.state_of(data)[None], data.ctrl[None].copy(), steps)[0, -1]
+        return self._rollout_step(self.state_of(data)[None], data.ctrl[None].copy(), steps)[0, -1]
+
+    def ground_contacts(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every copy's floor contacts at ``states`` (envs, nstate), by ``SimModel``'s one rule: feet down
+        (envs, 4) bool, non-foot floor contacts (envs,) and the foot frames' world positions (envs, 4, 3)."""
+        feet = np.empty((len(states), len(self.foot_bodies), 3))
+        contacts = []
+        for env, state in enumerate(states):
+            data = self.probe(state)
+            contacts.append(self.sim.contacts_of(data))
+            feet[env] = data.xpos[self.foot_bodies]
+        down, nonfoot = self.sim.ground_contacts_of(contacts, feet)
+        return down, nonfoot, feet
 
     def probe(self, state: np.ndarray):
         """A scratch ``MjData`` at ``state`` with body frames and contacts computed (valid until the next call):

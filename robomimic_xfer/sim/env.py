@@ -6,7 +6,7 @@ state initialisation, from a random frame.
 
 Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): reference angles plus
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
-in C threads under the robot's PD (eq. 2). Observations (eq. 3): base quaternion, joint angles, joint velocities,
+under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
 the next ``observation.reference_frames`` reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
@@ -25,7 +25,7 @@ import numpy as np
 from ..canonical import LEGS
 from ..quaternion import quat_rotate_inverse
 from ..robots.mjcf import SimModel
-from .batch import BatchSim
+from .backends import make_batch
 from .library import MotionLibrary
 from .motion_sampling import MotionSampler
 from .pca import MotionPCA, motion_features
@@ -63,7 +63,8 @@ class ImitationEnv:
     def __init__(self, sim: SimModel, references: Reference | MotionLibrary, task: TaskConfig, envs: int, seed: int = 0,
                  pca: MotionPCA | None = None, factors: dict[str, np.ndarray] | None = None):
         """``factors``: randomisation factors (``randomization.FACTORS``) fixed per copy for every episode, as an
-        evaluation sweep uses them; None draws them from the task's ``randomization`` ranges each episode."""
+        evaluation sweep uses them; None draws them from the task's ``randomization`` ranges each episode.
+        The copies step on the task's simulation ``backend`` and ``device`` (``backends.BACKENDS``)."""
         self.library = references if isinstance(references, MotionLibrary) else MotionLibrary.of(references)
         self.sim, self.task, self.num_envs = sim, task, envs
         self.dof = sim.morphology.dof
@@ -72,7 +73,7 @@ class ImitationEnv:
         self.max_episode_length = int(self.episode_lengths.max())
         self.fps = self.library.fps
         self.substeps = max(1, int(round(1.0 / (self.fps * sim.model.opt.timestep))))
-        self.batch = BatchSim(sim, task.threads)
+        self.batch = make_batch(sim, envs, task.threads, task.backend, task.device)
         self.rng = np.random.default_rng(seed)
         sampling = task.motion_sampling
         self.sampler = MotionSampler(self.library.motions, sampling.kind, sampling.uniform_share, sampling.smoothing, self.rng)
@@ -204,13 +205,7 @@ class ImitationEnv:
         torque = np.clip(torque, -limits, limits)  # what the actuators apply, every substep
         max_torque = np.abs(torque).max(axis=(1, 2))
         self.states = trajectory[:, -1].copy()
-        feet = np.empty((self.num_envs, len(self.foot_bodies), 3))
-        contacts = []
-        for env, state in enumerate(self.states):
-            data = self.batch.probe(state)
-            contacts.append(sim.contacts_of(data))
-            feet[env] = data.xpos[self.foot_bodies]
-        self.contacts, nonfoot = sim.ground_contacts_of(contacts, feet)  # classified for all copies at once
+        self.contacts, nonfoot, feet = self.batch.ground_contacts(self.states)
         frame, motion = self.index, self.motion.copy()
         quat_ref, joint_ref, contacts_ref = (self.library.base_quat[motion, frame], self.library.joint_pos[motion, frame],
                                              self.library.contacts[motion, frame])

@@ -16,6 +16,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ..yaml_config import (ConfigError, StrictModel, describe_validation_error, merged, read_yaml_mapping, shipped_names,
                            shipped_or_path, validate_yaml_content)
+from .backends import BACKENDS, DEFAULT_BACKEND
 from .motion_sampling import MOTION_SAMPLERS
 from .randomization import Randomization
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
@@ -128,6 +129,8 @@ class TaskConfig(StrictModel):
     randomization: Randomization = Randomization()  # domain randomisation during training (off: the nominal model)
     ppo: PPO
     threads: int = Field(gt=0)
+    backend: Literal[tuple(BACKENDS)] = DEFAULT_BACKEND  # type: ignore[valid-type]  # the simulation backend (``backends.py``)
+    device: str | None = None  # its device: with warp, default the first CUDA GPU ("cpu": Warp's CPU device)
 
 
 def shipped_tasks() -> list[str]:

@@ -23,6 +23,7 @@ from ..errors import XferError
 from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
 from ..run_dir import ResumePoint, RunDir, prepare_new_run, resume_point
+from ..sim.backends import check_backend
 from ..sim.env import ImitationEnv
 from ..sim.library import MotionLibrary
 from ..sim.reference import load_reference, reference_pca
@@ -82,6 +83,13 @@ def rsl_config(task: TaskConfig) -> dict:
     }
 
 
+def torch_device(task: TaskConfig) -> str:
+    """Where PPO runs: the simulation's CUDA device when the task simulates on one (``--backend warp``), else the CPU.
+    Checks the backend and device first (an ``XferError`` names what is missing)."""
+    device = check_backend(task.backend, task.device)
+    return device if device is not None and device.startswith("cuda") else "cpu"
+
+
 def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     """Train into ``request.run_dir``, checkpointing as it goes; returns the exported policy's path. Everything
     is checked (resume checkpoint included) before the run folder is touched; Ctrl-C or SIGTERM saves a checkpoint
@@ -95,9 +103,10 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     run = RunDir(request.run_dir)
     resume, saved = _resume_point(request, sim.morphology.robot)
     pca = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints) if task.pca.enabled else None
+    device = torch_device(task)
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
-    env = RslImitationEnv(ImitationEnv(sim, library, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()})
+    env = RslImitationEnv(ImitationEnv(sim, library, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()}, device=device)
     try:
         config = {
             "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_ids": list(request.motion_ids),
@@ -107,7 +116,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
             "resumed_from": None if resume is None else str(resume.checkpoint),
         }
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
-            runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device="cpu")
+            runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device=device)
         start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config) + 1
         _prepare_run_dir(request, run, resume)
         run.write_config(config)

@@ -11,28 +11,31 @@ from ..sim.env import ImitationEnv
 
 
 class RslImitationEnv(VecEnv):
-    """Observation groups: ``policy`` (proprioception, eq. 3) and ``privileged`` (what only the critic sees)."""
+    """Observation groups: ``policy`` (proprioception, eq. 3) and ``privileged`` (what only the critic sees), as
+    tensors on ``device`` (where PPO runs)."""
 
-    def __init__(self, env: ImitationEnv, cfg: dict):
+    def __init__(self, env: ImitationEnv, cfg: dict, device: str = "cpu"):
         self.env = env
         self.num_envs = env.num_envs
         self.num_actions = env.num_actions
         self.max_episode_length = env.max_episode_length
-        self.device = "cpu"
+        self.device = device
         self.cfg = cfg
-        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
+        self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long, device=device)
         self.stats: dict[str, list[float]] = {}
 
     def get_observations(self) -> TensorDict:
         actor, privileged = self.env.observations()
         return TensorDict(
-            {"policy": torch.as_tensor(actor, dtype=torch.float32), "privileged": torch.as_tensor(privileged, dtype=torch.float32)},
-            batch_size=[self.num_envs],
+            {"policy": self._tensor(actor), "privileged": self._tensor(privileged)}, batch_size=[self.num_envs], device=self.device,
         )
+
+    def _tensor(self, values: np.ndarray, dtype=torch.float32) -> torch.Tensor:
+        return torch.as_tensor(values, dtype=dtype, device=self.device)
 
     def step(self, actions: torch.Tensor):
         rewards, terminated, time_outs, info = self.env.step(actions.detach().cpu().numpy().astype(np.float64))
-        self.episode_length_buf = torch.as_tensor(self.env.index, dtype=torch.long)
+        self.episode_length_buf = self._tensor(self.env.index, torch.long)
         log = {f"reward/{name}": float(value.mean()) for name, value in info.terms.items()}
         log |= {
             "track/joint_rmse_rad": float(info.joint_error.mean()),
@@ -52,9 +55,8 @@ class RslImitationEnv(VecEnv):
                 log[f"motion_rmse_rad/{motion_id}"] = float(error)
         for key, value in log.items():
             self.stats.setdefault(key, []).append(value)
-        dones = torch.as_tensor(ended)
-        extras = {"time_outs": torch.as_tensor(time_outs), "log": {}}
-        return self.get_observations(), torch.as_tensor(rewards, dtype=torch.float32), dones, extras
+        extras = {"time_outs": self._tensor(time_outs, torch.bool), "log": {}}
+        return self.get_observations(), self._tensor(rewards), self._tensor(ended, torch.bool), extras
 
     def take_stats(self) -> dict[str, float]:
         """Means of the logged values since the last call."""
