@@ -2,7 +2,10 @@
 
 For 1 and 2 threads: raw physics steps/s (1 thread: a plain ``mj_step`` loop; 2 threads: ``mujoco.rollout`` of the
 same copies, nothing else), and the environment's policy steps/s times its 20 physics substeps (rollout, torque
-and contact read-back, rewards, observations, resets). Goal: the environment reaches at least 0.8 of raw.
+and contact read-back, rewards, observations, resets). Raw physics holds the first reference frame's targets (the
+copies stand), while the environment's copies track the motion (more contacts, more solver work), so the last
+column also gives the share of the environment's time inside its own physics calls: 1 minus what the environment
+adds. Goal (issue 12): at least 0.9 of raw on 1 and on 2 threads.
 ``--tasks faithful,robust`` also measures the environment under domain randomisation (per-copy models, latency,
 pushes, observation noise), side by side in the same run.
 
@@ -58,12 +61,30 @@ def raw_steps_per_second(env: ImitationEnv, threads: int, steps: int) -> float:
 
 
 def env_steps_per_second(env: ImitationEnv, steps: int) -> float:
+    return env_rate_and_physics_share(env, steps)[0]
+
+
+def env_rate_and_physics_share(env: ImitationEnv, steps: int) -> tuple[float, float]:
+    """The environment's policy steps/s, and the share of its time spent in its own physics (``batch.step``: the
+    same states and controls, so the same contacts and solver work): 1 minus what the environment adds."""
     actions = np.zeros((env.num_envs, env.num_actions))
+    physics_s, physics = 0.0, env.batch.step
+
+    def timed_physics(*args, **kwargs):
+        nonlocal physics_s
+        started = time.perf_counter()
+        result = physics(*args, **kwargs)
+        physics_s += time.perf_counter() - started
+        return result
+
+    env.batch.step = timed_physics
     start = time.perf_counter()
     for _ in range(steps):
         env.step(actions)
         env.observations()
-    return env.num_envs * steps / (time.perf_counter() - start)
+    elapsed = time.perf_counter() - start
+    env.batch.step = physics
+    return env.num_envs * steps / elapsed, physics_s / elapsed
 
 
 def warp_raw_steps_per_second(env: ImitationEnv, steps: int) -> float:
@@ -122,16 +143,17 @@ def main() -> None:
     if len(args.envs) > 1:
         parser.error("several --envs values are for --backend warp")
     (envs,) = args.envs
-    print("| task | threads | raw physics steps/s | env policy steps/s | env physics steps/s | env / raw |")
-    print("|---|---|---|---|---|---|")
+    print("| task | threads | raw physics steps/s | env policy steps/s | env physics steps/s | env / raw | physics share of env |")
+    print("|---|---|---|---|---|---|---|")
     for threads in (1, 2):
         for name in args.tasks.split(","):
             task = load_task(name).model_copy(update={"threads": threads})
             env = ImitationEnv(sim, reference, task, envs)
             raw_rate = raw_steps_per_second(env, threads, args.steps)
-            policy_rate = env_steps_per_second(env, args.steps)
+            policy_rate, share = env_rate_and_physics_share(env, args.steps)
             physics = policy_rate * env.substeps
-            print(f"| {name} | {threads} | {raw_rate:,.0f} | {policy_rate:,.0f} | {physics:,.0f} | {physics / raw_rate:.2f} |", flush=True)
+            print(f"| {name} | {threads} | {raw_rate:,.0f} | {policy_rate:,.0f} | {physics:,.0f} | {physics / raw_rate:.2f} | {share:.2f} |",
+                  flush=True)
             env.batch.close()
 
 

@@ -161,3 +161,14 @@ def test_an_os_error_such_as_a_full_disk_is_one_line(monkeypatch, capsys):
 def test_option_help_lists_every_registered_name(verb, names):
     output = runner.invoke(app, [verb, "--help"], terminal_width=400).output
     assert all(name in output for name in names), (verb, names)
+
+
+def test_a_backend_or_device_that_cannot_run_is_an_error_before_any_work(tmp_path):
+    common = ["train", "--robot", "solo8", "--motion", "any", "--store", str(tmp_path / "nowhere")]
+    unknown = runner.invoke(app, common + ["--backend", "jax"])
+    assert unknown.exit_code == 1 and "--backend 'jax': expected one of mujoco, warp" in str(unknown.exception)
+    cpu_only = runner.invoke(app, common + ["--device", "cuda:0"])
+    assert cpu_only.exit_code == 1 and "the mujoco backend runs on the CPU" in str(cpu_only.exception)
+    evaluated = runner.invoke(app, ["eval", str(tmp_path), "--backend", "mujoco", "--device", "cuda:1", "--store", str(tmp_path)])
+    assert evaluated.exit_code == 1 and "the mujoco backend runs on the CPU" in str(evaluated.exception)
+    assert not (tmp_path / "nowhere").exists()

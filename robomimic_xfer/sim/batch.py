@@ -37,10 +37,11 @@ class BatchSim:
         return state
 
     def step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None,
-             models: list | None = None) -> np.ndarray:
+             models: list | None = None, model_fields: dict[str, np.ndarray] | None = None) -> np.ndarray:
         """(envs, substeps, nstate): the states after each physics step, controls (envs, nu) held throughout or
         (envs, substeps, nu) one per step. The solver starts from ``warmstart`` (envs, nv), zeros by default, so
-        results do not depend on threads. ``models``: one ``MjModel`` per copy (domain randomisation), else this one."""
+        results do not depend on threads. ``models``: one ``MjModel`` per copy (domain randomisation), else this one;
+        ``model_fields``: the same as arrays (what the warp backend steps; unused here)."""
         return self._rollout_step(states, ctrl, substeps, warmstart, models)
 
     def _rollout_step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None,

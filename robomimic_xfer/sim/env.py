@@ -195,7 +195,7 @@ class ImitationEnv:
         applied_joint, applied_velocity = self._applied_targets(joint_target, velocity_target)  # (envs, 1 or substeps, dof)
         ctrl = np.zeros(applied_joint.shape[:2] + (sim.model.nu,))
         ctrl[..., sim.actuator_index] = applied_joint + (sim.kd / sim.kp) * applied_velocity
-        trajectory = self.batch.step(self.states, ctrl, self.substeps, models=randomizer.models)
+        trajectory = self.batch.step(self.states, ctrl, self.substeps, models=randomizer.models, model_fields=randomizer.model_fields)
         before = np.concatenate([self.states[:, None], trajectory[:, :-1]], axis=1)
         q_before = before[..., self.batch.qpos][..., sim.qpos_index]
         qd_before = before[..., self.batch.qvel][..., sim.dof_index]

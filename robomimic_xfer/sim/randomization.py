@@ -38,6 +38,9 @@ FACTORS = {factor.name: factor for factor in (
     Factor("push_mps", 0.0, False, "each push changes the base's horizontal velocity by this much (m/s)"),
 )}
 
+# the MjModel fields the model factors set (friction, base mass and centre of mass, actuator gains and force limits)
+MODEL_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm", "actuator_forcerange")
+
 
 def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
     if bounds[0] > bounds[1]:
@@ -106,6 +109,7 @@ class Randomizer:
             self.values[name] = np.broadcast_to(np.asarray(value, dtype=np.float64), (envs,)).copy()
         varied = set(fixed or config.ranges)
         self.models = None  # one model per copy, when a model factor can change; else every copy steps sim.model
+        self.model_fields = None  # the same as arrays: MODEL_FIELDS name -> (envs, ...), a new dict whenever they change
         if any(FACTORS[name].model for name in varied) or (config.com_offset_m > 0 and not self.fixed):
             self.models = [copy.deepcopy(sim.model) for _ in range(envs)]
             self._nominal = _NominalModel(sim)
@@ -128,8 +132,10 @@ class Randomizer:
 
     def apply(self, envs: np.ndarray) -> None:
         if self.models is not None:
+            self.model_fields = self._nominal.fields(self.values, self.com_offset)
             for env in envs:
-                self._nominal.apply(self.models[env], {name: values[env] for name, values in self.values.items()}, self.com_offset[env])
+                for name, value in self.model_fields.items():
+                    getattr(self.models[env], name)[:] = value[env]
         if self.pushes:
             self.next_push[envs] = self._push_interval(len(envs))
 
@@ -192,27 +198,26 @@ class Randomizer:
 
 
 class _NominalModel:
-    """The unperturbed model's values that the model factors scale or add to."""
+    """The unperturbed model's values that the model factors scale or add to, and the fields they make."""
 
     def __init__(self, sim: SimModel):
         import mujoco
 
         model = sim.model
+        self.nominal = {name: getattr(model, name).copy() for name in MODEL_FIELDS}
         self.actuators = sim.actuator_index
         self.base = int(model.jnt_bodyid[list(model.jnt_type).index(mujoco.mjtJoint.mjJNT_FREE)])
-        self.friction = model.geom_friction[:, 0].copy()
-        self.base_mass, self.base_ipos = float(model.body_mass[self.base]), model.body_ipos[self.base].copy()
         self.total_mass = sim.morphology.total_mass
-        self.gain = model.actuator_gainprm[self.actuators, 0].copy()
-        self.bias = model.actuator_biasprm[self.actuators, 1:3].copy()
-        self.forcerange = model.actuator_forcerange[self.actuators].copy()
 
-    def apply(self, model, values: dict[str, float], com_offset: np.ndarray) -> None:
-        """Set ``model``'s friction, base mass and centre of mass, and actuators from the nominal ones and ``values``."""
-        model.geom_friction[:, 0] = self.friction * (values["friction"] / FACTORS["friction"].nominal)
-        model.body_mass[self.base] = self.base_mass + values["payload_fraction"] * self.total_mass
-        model.body_ipos[self.base] = self.base_ipos + com_offset
-        scale = values["pd_gains"] * values["motor_strength"]
-        model.actuator_gainprm[self.actuators, 0] = self.gain * scale
-        model.actuator_biasprm[self.actuators, 1:3] = self.bias * scale
-        model.actuator_forcerange[self.actuators] = self.forcerange * values["motor_strength"]
+    def fields(self, values: dict[str, np.ndarray], com_offset: np.ndarray) -> dict[str, np.ndarray]:
+        """``MODEL_FIELDS`` of copies with factor ``values`` (name -> (n,)) and ``com_offset`` (n, 3): name -> (n, ...)."""
+        nominal, base, actuators = self.nominal, self.base, self.actuators
+        fields = {name: np.repeat(value[None], len(com_offset), axis=0) for name, value in nominal.items()}
+        fields["geom_friction"][:, :, 0] = nominal["geom_friction"][:, 0] * (values["friction"][:, None] / FACTORS["friction"].nominal)
+        fields["body_mass"][:, base] = nominal["body_mass"][base] + values["payload_fraction"] * self.total_mass
+        fields["body_ipos"][:, base] = nominal["body_ipos"][base] + com_offset
+        scale = (values["pd_gains"] * values["motor_strength"])[:, None]
+        fields["actuator_gainprm"][:, actuators, 0] = nominal["actuator_gainprm"][actuators, 0] * scale
+        fields["actuator_biasprm"][:, actuators, 1:3] = nominal["actuator_biasprm"][actuators, 1:3] * scale[..., None]
+        fields["actuator_forcerange"][:, actuators] = nominal["actuator_forcerange"][actuators] * values["motor_strength"][:, None, None]
+        return fields

@@ -15,6 +15,7 @@ from ..errors import XferError
 from ..robots.mjcf import SimModel
 from .backends import import_warp
 from .batch import BatchSim
+from .randomization import MODEL_FIELDS
 
 CONTACTS_PER_COPY = 48  # contact slots per world: four feet, knees and the lower legs' mesh contacts, with room
 CONSTRAINT_ROWS_PER_CONTACT = 4  # a pyramidal friction cone of condim 3 has four rows
@@ -33,10 +34,11 @@ class WarpBatchSim(BatchSim):
         njmax = CONTACTS_PER_COPY * CONSTRAINT_ROWS_PER_CONTACT + 2 * self.model.nv  # contacts, joint limits
         data = mujoco.MjData(self.model)  # no contacts yet: every call sets its states first
         with wp.ScopedDevice(device):
-            self.device_model = mjw.put_model(self.model)
+            self.device_model = mjw.put_model(self.model, batch_sizes={name: envs for name in MODEL_FIELDS})
             self.device_data = mjw.put_data(self.model, data, nworld=envs, nconmax=CONTACTS_PER_COPY, njmax=njmax)
             self._state = wp.zeros((envs, self.nstate), dtype=wp.float32)
             self._trajectory: dict[int, object] = {}  # substeps -> (substeps, envs, nstate) device buffer
+        self._fields = None  # the per-copy model fields last put on the device (None: every world nominal)
         self._naconmax, self._njmax = envs * CONTACTS_PER_COPY, njmax
 
     def _put_states(self, states: np.ndarray) -> None:
@@ -46,12 +48,17 @@ class WarpBatchSim(BatchSim):
         self._mjw.set_state(self.device_model, self.device_data, self._state, int(self.spec))
 
     def step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None,
-             models: list | None = None) -> np.ndarray:
-        """``BatchSim.step`` on the device: (envs, substeps, nstate) float64 states after each physics step."""
-        if models is not None:
-            raise XferError("per-copy models (domain randomisation of friction, payload, motor strength or PD gains) run "
-                            "on the mujoco backend only; use --backend mujoco, or a task without those factors")
+             models: list | None = None, model_fields: dict[str, np.ndarray] | None = None) -> np.ndarray:
+        """``BatchSim.step`` on the device: (envs, substeps, nstate) float64 states after each physics step. Per-copy
+        models come as ``model_fields`` (``randomization.MODEL_FIELDS`` name -> (envs, ...)), one world each."""
+        if models is not None and model_fields is None:
+            raise ValueError("the warp backend takes per-copy models as model_fields")
         wp, mjw, data = self._wp, self._mjw, self.device_data
+        if model_fields is not self._fields:
+            with wp.ScopedDevice(self.device):
+                for name, value in (model_fields or {}).items():
+                    getattr(self.device_model, name).assign(value.astype(np.float32))
+            self._fields = model_fields
         controls = ctrl[:, None, :] if ctrl.ndim == 2 else ctrl
         with wp.ScopedDevice(self.device):
             self._put_states(states)

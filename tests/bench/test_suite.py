@@ -125,3 +125,15 @@ def test_cell_digest_ignores_task_keys_at_their_defaults(tmp_path):
     digests = [cell_job(loaded, cells(loaded.suite)[-1], {label: "ref" for label in loaded.suite.motions}, tmp_path, tmp_path, 1).digest
                for loaded in (implicit, explicit, robust)]
     assert digests[0] == digests[1] != digests[2]
+
+
+def test_a_suite_chooses_the_simulation_backend_of_its_cells(tmp_path):
+    default, warp = write_suite(tmp_path), write_suite(tmp_path, backend="warp", device="cpu")
+    method = default.suite.methods[-1]
+    assert (default.task(method).backend, default.task(method).device) == ("mujoco", None)
+    assert (warp.task(method).backend, warp.task(method).device) == ("warp", "cpu")
+    jobs = [cell_job(loaded, cells(loaded.suite)[-1], {label: "ref" for label in loaded.suite.motions}, tmp_path, tmp_path, 1)
+            for loaded in (default, write_suite(tmp_path, backend="mujoco"), warp)]
+    assert jobs[0].digest == jobs[1].digest != jobs[2].digest and jobs[2].task["backend"] == "warp"
+    with pytest.raises(ConfigError, match="backend"):
+        write_suite(tmp_path, backend="jax")

@@ -64,9 +64,9 @@ def test_one_policy_step_from_the_same_states_matches_the_c_engine(solo8_referen
     warp.close()
 
 
-def _run(sim, reference, backend: str, actions: np.ndarray) -> list:
+def _run(sim, reference, backend: str, actions: np.ndarray, factors: dict | None = None) -> list:
     """Each step's ``StepInfo`` and joint angles."""
-    env = ImitationEnv(sim, reference, _task(backend), COPIES, seed=4)
+    env = ImitationEnv(sim, reference, _task(backend), COPIES, seed=4, factors=factors)
     infos = []
     for step_actions in actions:
         info = env.step(step_actions)[3]
@@ -101,11 +101,15 @@ def test_warp_environment_matches_the_cpu_environment(solo8_reference):
     assert _disagreement(cpu, _run(sim, reference, "warp", nudged))
 
 
-def test_per_copy_models_stay_on_the_c_engine(solo8_reference):
-    sim, _ = solo8_reference
-    warp = make_batch(sim, 1, 1, "warp", "cpu")
-    with pytest.raises(XferError, match="mujoco backend only"):
-        warp.step(np.zeros((1, warp.nstate)), np.zeros((1, sim.model.nu)), 1, models=[sim.model])
+def test_per_copy_models_match_the_c_engines(solo8_reference):
+    """Domain randomisation's model factors, one world per copy: slippery and loaded, weak, stiff and late."""
+    sim, reference = solo8_reference
+    factors = {"friction": [0.4, 1.0, 1.0], "payload_fraction": [0.3, 0.0, 0.0], "motor_strength": [1.0, 0.8, 1.0],
+               "pd_gains": [1.0, 1.0, 1.2], "latency_ms": [0.0, 0.0, 30.0]}
+    actions = np.random.default_rng(2).normal(0, 0.3, (5, COPIES, sim.morphology.dof))
+    cpu = _run(sim, reference, "mujoco", actions, factors)
+    assert _disagreement(cpu, _run(sim, reference, "warp", actions, factors)) == []
+    assert _disagreement(cpu, _run(sim, reference, "mujoco", actions)), "the factors change the physics"
 
 
 def test_backend_errors_name_what_is_missing(monkeypatch):
