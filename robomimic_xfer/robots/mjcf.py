@@ -252,7 +252,33 @@ def build_spec(morphology: Morphology):
             forcelimited=mujoco.mjtLimited.mjLIMITED_TRUE,
             forcerange=[-joint.torque_limit, joint.torque_limit],
         )
+    notes += _exclude_standing_overlaps(spec, morphology)
     return spec, notes
+
+
+def _exclude_standing_overlaps(spec, morphology: Morphology) -> list[str]:
+    """Exclude self-collision between the body pairs whose collision shapes already touch in the standing pose
+    (as MoveIt's "default" pairs): an overlap of the model, not a collision of the robot, which MuJoCo's filter
+    (it skips a parent and its child only) would push apart on every step. A note per pair, with the overlap."""
+    import mujoco
+
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    data.qpos[2], data.qpos[3] = 1.0, 1.0  # the base 1 m up, upright: no floor contact
+    for joint in morphology.joints:
+        data.qpos[model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint.name)]] = joint.standing
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_collision(model, data)
+    overlaps: dict[tuple[str, str], float] = {}
+    for geoms, distance in zip(data.contact.geom[: data.ncon], data.contact.dist[: data.ncon]):
+        pair = tuple(sorted(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]) for g in geoms))
+        overlaps[pair] = max(overlaps.get(pair, 0.0), -float(distance))
+    notes = []
+    for (first, second), depth in sorted(overlaps.items()):
+        spec.add_exclude(bodyname1=first, bodyname2=second)
+        notes.append(f"self-collision of {first} and {second} excluded: their collision shapes overlap by {depth * 1000:.1f} mm "
+                     "in the standing pose")
+    return notes
 
 
 def _cache_key(morphology: Morphology) -> str:

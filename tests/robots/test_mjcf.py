@@ -93,3 +93,21 @@ def test_built_models_are_cached_on_disk_and_reload_identically():
     assert (again.model.nbody, again.model.ngeom, again.model.nu) == (first.model.nbody, first.model.ngeom, first.model.nu)
     assert again.foot_geoms == first.foot_geoms and again.sole_geoms == first.sole_geoms and again.notes == first.notes
     np.testing.assert_allclose(again.model.body_mass, first.model.body_mass)
+
+
+@pytest.mark.parametrize("robot", SHIPPED)
+def test_no_self_collision_in_the_standing_pose(robot):
+    """Collision shapes that overlap in the standing pose are the model's, not the robot's: their pairs are excluded."""
+    sim = load_sim_model(robot)
+    data = mujoco.MjData(sim.model)
+    sim.standing_state(data, height_margin=0.05)
+    assert data.ncon == 0
+    assert sim.model.nexclude == sum("self-collision of" in note for note in sim.notes)
+
+
+def test_anymals_base_and_thighs_overlap_and_are_excluded_but_solo8_keeps_every_pair():
+    anymal = load_sim_model("anymal")
+    excluded = {note.split(" excluded")[0] for note in anymal.notes if "self-collision" in note}
+    assert excluded == {f"self-collision of {leg}_THIGH and base" for leg in ("LF", "LH", "RF", "RH")}
+    assert any("70.7 mm" in note for note in anymal.notes)
+    assert load_sim_model("solo8").model.nexclude == 0

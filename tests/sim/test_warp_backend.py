@@ -91,6 +91,19 @@ def _disagreement(cpu_infos: list, warp_infos: list) -> list[str]:
 
 def test_warp_environment_matches_the_cpu_environment(solo8_reference):
     sim, reference = solo8_reference
+    _assert_backends_agree(sim, reference)
+
+
+def test_warp_environment_matches_the_cpu_environment_on_anymal(solo8_motion):  # noqa: F811
+    """ANYmal (B): 12 joints, cylinders and meshes (its base and thighs overlap in the standing pose: excluded)."""
+    from robomimic_xfer.retarget.pipeline import retarget_many
+
+    store, motion_id = solo8_motion
+    (motion,) = retarget_many(store, "anymal", "ik", [store.row(motion_id)["parent_id"]])
+    _assert_backends_agree(load_sim_model("anymal"), load_reference(store, "anymal", motion.motion_id))
+
+
+def _assert_backends_agree(sim, reference) -> None:
     actions = np.random.default_rng(1).normal(0, 0.3, (6, COPIES, sim.morphology.dof))
     cpu = _run(sim, reference, "mujoco", actions)
     assert _disagreement(cpu, _run(sim, reference, "warp", actions)) == []
