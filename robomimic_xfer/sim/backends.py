@@ -19,6 +19,7 @@ if TYPE_CHECKING:  # the registry itself imports no simulator, so schemas can na
     from .batch import BatchSim
 
 DEFAULT_BACKEND = "mujoco"
+WARP_EXTRA = "gpu"  # pip install 'robomimic-xfer[gpu]': mujoco-warp and warp-lang
 
 
 def _cpu_device(device: str | None) -> None:
@@ -35,9 +36,9 @@ def import_warp():
 
 
 def _warp_device(device: str | None) -> str:
-    require_extra("backend 'warp'", ("warp",), "gpu")
+    require_extra("backend 'warp'", ("warp",), WARP_EXTRA)
     wp = import_warp()  # quiet before mujoco_warp starts Warp
-    require_extra("backend 'warp'", ("mujoco_warp",), "gpu")
+    require_extra("backend 'warp'", ("mujoco_warp",), WARP_EXTRA)
     if device is None:
         if wp.get_cuda_device_count() == 0:
             raise XferError("backend 'warp' found no CUDA device (no GPU or no NVIDIA driver here); pass --device cpu to run "
@@ -66,15 +67,14 @@ def _warp_batch(sim: SimModel, envs: int, threads: int, device: str | None) -> B
 class Backend:
     name: str
     summary: str
-    extra: str | None  # the optional dependency extra it needs (pip install 'robomimic-xfer[extra]'), None: none
     resolve: Callable[[str | None], str | None]  # the device asked for -> the one used; an XferError if unusable or not installed
     build: Callable[["SimModel", int, int, str | None], "BatchSim"]  # (sim, envs, threads, device) -> the batch
 
 
 BACKENDS = {
-    "mujoco": Backend("mujoco", "MuJoCo's C engine, the copies stepped in CPU threads", None, _cpu_device, _mujoco_batch),
+    "mujoco": Backend("mujoco", "MuJoCo's C engine, the copies stepped in CPU threads", _cpu_device, _mujoco_batch),
     "warp": Backend("warp", "MuJoCo Warp, every copy on one device (default the first CUDA GPU; --device cpu for tests)",
-                    "gpu", _warp_device, _warp_batch),
+                    _warp_device, _warp_batch),
 }
 
 

@@ -54,13 +54,12 @@ class WarpBatchSim(BatchSim):
         if models is not None and model_fields is None:
             raise ValueError("the warp backend takes per-copy models as model_fields")
         wp, mjw, data = self._wp, self._mjw, self.device_data
-        if model_fields is not self._fields:
-            with wp.ScopedDevice(self.device):
-                for name, value in (model_fields or {}).items():
-                    getattr(self.device_model, name).assign(value.astype(np.float32))
-            self._fields = model_fields
         controls = ctrl[:, None, :] if ctrl.ndim == 2 else ctrl
         with wp.ScopedDevice(self.device):
+            if model_fields is not self._fields:  # a new dict: some copies started episodes with new factors
+                for name, value in (model_fields or {}).items():
+                    getattr(self.device_model, name).assign(value.astype(np.float32))
+                self._fields = model_fields
             self._put_states(states)
             if warmstart is None:
                 data.qacc_warmstart.zero_()
