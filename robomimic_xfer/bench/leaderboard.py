@@ -169,15 +169,19 @@ def _robustness_notes(protocol: dict, entries: list[dict]) -> list[str]:
 
 
 def _replay_note(replay: dict | None) -> str:
-    """The source replay's fidelity (simulated against recorded forward velocity), and its flag when it fails."""
+    """The source replay's fidelity (simulated against recorded forward velocity and, where recorded, pitch rate
+    against the gyro), and its flags when it fails."""
     if not replay or "forward_correlation" not in replay:
         return ""
     note = (f" Source replay: forward velocity {replay['simulated_forward_mps']:+.3f} m/s simulated against "
             f"{replay['recorded_forward_mps']:+.3f} recorded, correlation {replay['forward_correlation']:.2f}.")
+    if "pitch_rate_correlation" in replay:
+        note += f" Pitch rate against the recorded gyro: correlation {replay['pitch_rate_correlation']:.2f}."
     if "scaled_forward_mps" in replay:
         note += f" Scaled by leg length to this robot, the recorded speed is {replay['scaled_forward_mps']:+.3f} m/s."
-    if "velocity_mismatch" in replay.get("flags", []):
-        note += " **Flagged: the replay does not follow its record (velocity_mismatch), so its reference is less trustworthy.**"
+    mismatches = [flag for flag in replay.get("flags", []) if flag in ("velocity_mismatch", "pitch_mismatch")]
+    if mismatches:
+        note += f" **Flagged: the replay does not follow its record ({', '.join(mismatches)}), so its reference is less trustworthy.**"
     return note
 
 

@@ -26,6 +26,7 @@ class Playback:
     base_pos: np.ndarray  # (n, 3) world, m; x, y relative to the position after the hold
     base_quat: np.ndarray  # (n, 4) w, x, y, z
     base_lin_vel: np.ndarray  # (n, 3) base frame, m/s
+    base_ang_vel: np.ndarray  # (n, 3) base frame, rad/s (what a gyro on the base measures)
     joint_pos: np.ndarray  # (n, dof) canonical order, rad
     feet_pos: np.ndarray  # (n, 4, 3) world positions of the foot frames, m, canonical leg order
     contacts: np.ndarray  # (n, 4) bool, canonical leg order
@@ -64,6 +65,7 @@ def _play(sim: SimModel, batch: BatchSim, joint_pos: np.ndarray, joint_vel: np.n
         "base_pos": np.empty((frames, 3)),
         "base_quat": np.empty((frames, 4)),
         "base_lin_vel": np.empty((frames, 3)),
+        "base_ang_vel": np.empty((frames, 3)),
         "joint_pos": np.empty((frames, sim.morphology.dof)),
         "feet_pos": np.empty((frames, 4, 3)),
         "contacts": np.zeros((frames, 4), dtype=bool),
@@ -89,5 +91,6 @@ def _play(sim: SimModel, batch: BatchSim, joint_pos: np.ndarray, joint_vel: np.n
         out["base_quat"][frame] = qpos[3:7]
         mujoco.mju_quat2Mat(rotation, qpos[3:7])
         out["base_lin_vel"][frame] = rotation.reshape(3, 3).T @ qvel[:3]
+        out["base_ang_vel"][frame] = qvel[3:6]  # a free joint's angular velocity is in its body's frame
         out["joint_pos"][frame] = qpos[sim.qpos_index]
     return Playback(standing_height=sim.morphology.standing_base_height, **out)

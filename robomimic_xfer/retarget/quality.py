@@ -8,6 +8,7 @@ from .playback import Playback
 
 SLIDE_FLAG_SPEED = 0.1  # m/s: a replay whose feet slide faster than this while in contact is flagged
 MIN_FORWARD_CORRELATION = 0.5  # a replay whose forward velocity correlates less with its record is flagged
+MIN_PITCH_RATE_CORRELATION = 0.5  # ... and one whose pitch rate correlates less with the recorded gyro's
 
 
 def foot_slide_speed(feet_world: np.ndarray, contacts: np.ndarray, fps: float) -> float:
@@ -18,15 +19,29 @@ def foot_slide_speed(feet_world: np.ndarray, contacts: np.ndarray, fps: float) -
     return float(np.median(speed[held])) if held.any() else 0.0
 
 
-def velocity_agreement(recorded: np.ndarray, simulated: np.ndarray, fps: float) -> dict:
-    """Mean forward velocities and their correlation (the simulated one smoothed over 0.1 s, as the recorded one is
-    an estimate); the first second, mostly the robot settling, is left out."""
+def _correlation(recorded: np.ndarray, simulated: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """The recorded and simulated signals after the first second (mostly the robot settling), the simulated one
+    smoothed over 0.1 s as an onboard estimate is, and their correlation (0 when either is constant)."""
     start = min(int(fps), len(recorded) // 2)
     window = max(1, int(round(0.1 * fps)))
-    smoothed = np.convolve(simulated, np.ones(window) / window, mode="same")
+    padded = np.pad(simulated, (window // 2, window - 1 - window // 2), mode="edge")  # no dip at the ends
+    smoothed = np.convolve(padded, np.ones(window) / window, mode="valid")
     a, b = recorded[start:], smoothed[start:]
-    correlation = float(np.corrcoef(a, b)[0, 1]) if a.std() > 1e-9 and b.std() > 1e-9 else 0.0
-    return {"recorded_forward_mps": float(a.mean()), "simulated_forward_mps": float(simulated[start:].mean()), "forward_correlation": correlation}
+    return a, simulated[start:], float(np.corrcoef(a, b)[0, 1]) if a.std() > 1e-9 and b.std() > 1e-9 else 0.0
+
+
+def replay_agreement(frames, playback: Playback, fps: float) -> dict:
+    """How a replay follows what its record measured: mean forward velocities and their correlation (the recorded
+    velocity is an onboard estimate) and, where the record has the base gyro, the correlation of the pitch rates
+    (``pitch_rate_correlation``: the gyro measures it directly, and a bound's stride is mostly pitch)."""
+    agreement = {}
+    if "base_lin_vel_x" in frames:
+        recorded, simulated, correlation = _correlation(frames["base_lin_vel_x"].to_numpy(), playback.base_lin_vel[:, 0], fps)
+        agreement |= {"recorded_forward_mps": float(recorded.mean()), "simulated_forward_mps": float(simulated.mean()),
+                      "forward_correlation": correlation}
+    if "base_ang_vel_y" in frames:
+        agreement["pitch_rate_correlation"] = _correlation(frames["base_ang_vel_y"].to_numpy(), playback.base_ang_vel[:, 1], fps)[2]
+    return agreement
 
 
 def playback_summary(playback: Playback, fps: float, reference_contacts: np.ndarray | None = None) -> dict:
@@ -44,7 +59,8 @@ def playback_summary(playback: Playback, fps: float, reference_contacts: np.ndar
 
 def flags(summary: dict) -> list[str]:
     """What makes a replay untrustworthy: ``fell``, ``slides``, ``velocity_mismatch`` (its forward velocity does not
-    follow the recorded one: correlation below ``MIN_FORWARD_CORRELATION``)."""
+    follow the recorded one: correlation below ``MIN_FORWARD_CORRELATION``), ``pitch_mismatch`` (its pitch rate does
+    not follow the recorded gyro: correlation below ``MIN_PITCH_RATE_CORRELATION``)."""
     found = []
     if summary.get("fell"):
         found.append("fell")
@@ -52,6 +68,8 @@ def flags(summary: dict) -> list[str]:
         found.append("slides")
     if summary.get("forward_correlation", 1.0) < MIN_FORWARD_CORRELATION:
         found.append("velocity_mismatch")
+    if summary.get("pitch_rate_correlation", 1.0) < MIN_PITCH_RATE_CORRELATION:
+        found.append("pitch_mismatch")
     return found
 
 

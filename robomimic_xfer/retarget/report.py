@@ -9,13 +9,13 @@ from ..motion import Motion
 
 def process_table(motions: list[Motion]) -> Table:
     table = Table(title="processed: open-loop replay on the source robot")
-    for column in ("motion", "recorded fwd (m/s)", "simulated fwd (m/s)", "correlation", "non-foot contact", "foot slide (m/s)", "flags"):
+    for column in ("motion", "recorded fwd (m/s)", "simulated fwd (m/s)", "correlation", "pitch-rate corr. (gyro)", "non-foot contact", "foot slide (m/s)", "flags"):
         table.add_column(column)
     for motion in motions:
         q = motion.quality
         table.add_row(
             motion.motion_id, f"{q.get('recorded_forward_mps', float('nan')):+.3f}", f"{q.get('simulated_forward_mps', float('nan')):+.3f}",
-            f"{q.get('forward_correlation', float('nan')):.2f}", f"{100 * q['nonfoot_contact_fraction']:.1f} %",
+            f"{q.get('forward_correlation', float('nan')):.2f}", f"{q.get('pitch_rate_correlation', float('nan')):.2f}", f"{100 * q['nonfoot_contact_fraction']:.1f} %",
             f"{q['foot_slide_mps']:.3f}", ", ".join(q["flags"]) or "-",
         )
     return table

@@ -128,13 +128,14 @@ def test_rows_worse_than_open_loop_are_marked_and_flagged_replays_named(tiny_sui
         elif result["training"] is not None:
             result["worse_than_open_loop"] = []
         result["replay"] = {"recorded_forward_mps": 0.34, "simulated_forward_mps": 0.27, "forward_correlation": -0.51,
-                            "flags": ["velocity_mismatch"]}
+                            "pitch_rate_correlation": 0.42, "flags": ["velocity_mismatch", "pitch_mismatch"]}
     markdown = render_markdown(leaderboard_document(tiny_suite, typed(results)))
     rows = [line for line in markdown.splitlines() if line.startswith("| ")]
     assert any(row.startswith(f"| PPO (mask) {WORSE_MARK} |") for row in rows)
     assert any(row.startswith("| PPO + PCA (mask) |") for row in rows)  # tracks at least as well: unmarked
     assert f"{WORSE_MARK} PPO (mask) tracks worse than open loop on the same reference: trot forward slowly, seed 0: joint RMSE." in markdown
-    assert "correlation -0.51. **Flagged: the replay does not follow its record (velocity_mismatch)" in markdown
+    assert ("correlation -0.51. Pitch rate against the recorded gyro: correlation 0.42. **Flagged: the replay does not follow its "
+            "record (velocity_mismatch, pitch_mismatch)") in markdown
 
 
 def test_rows_off_the_leg_scaled_speed_are_marked(tiny_suite):
