@@ -1,4 +1,4 @@
-"""The exported policy files: ONNX and TorchScript give the same actions and the same evaluation; rollouts export
+"""The exported policy files: ONNX and TorchScript give the same actions and play the same rollouts; rollouts export
 to LeRobot."""
 
 from __future__ import annotations
@@ -15,8 +15,11 @@ from robomimic_xfer import lerobot_layout as layout
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
+from robomimic_xfer.evaluate.harness import run_subject
 from robomimic_xfer.evaluate.policies import POLICY_FORMATS, load_run_policy
+from robomimic_xfer.evaluate.recording import record_rollouts
 from robomimic_xfer.loaders.ingest import ingest
+from robomimic_xfer.robots.mjcf import load_sim_model
 from robomimic_xfer.run_dir import RunDir
 from robomimic_xfer.sim.reference import load_reference
 from robomimic_xfer.store import MotionStore
@@ -37,13 +40,21 @@ def test_onnx_and_torchscript_compute_the_same_actions(tiny_run):
     assert np.abs(torch_actions).max() > 1e-3  # a real actor, not zeros
 
 
-def test_evaluating_the_onnx_file_gives_the_same_figures(solo8_motion, tiny_run):
+def test_evaluating_the_onnx_file_plays_the_same_rollouts(solo8_motion, tiny_run):
+    """Closed loop, the runtimes' 1e-5 differences (above) stay small until a contact flips on one of them and the
+    rollouts part (a chaotic system), so the rollouts are compared over their first second and the figures only
+    for being the same set."""
     store, _ = solo8_motion
+    subject = {name: run_subject(tiny_run, name) for name in ("onnx", "torchscript")}
+    reference = load_reference(store, subject["onnx"].robot, subject["onnx"].motion_id)
+    sim = load_sim_model(subject["onnx"].robot)
+    played = {name: record_rollouts(sim, reference, s.task, ONE, s.policy) for name, s in subject.items()}
+    second = int(reference.fps)
+    targets = {name: rollouts.joint_target[:, :second] for name, rollouts in played.items()}
+    np.testing.assert_allclose(targets["onnx"], targets["torchscript"], atol=1e-4)
+    assert np.abs(targets["onnx"] - reference.joint_pos[None, :second]).max() > 1e-3  # the policy acts: not open loop
     from_onnx = evaluate_run(tiny_run, store, ONE, "onnx")
-    from_torchscript = evaluate_run(tiny_run, store, ONE, "torchscript")
-    assert from_onnx.policy_format == "onnx"
-    for key, value in from_torchscript.metrics.items():
-        assert from_onnx.metrics[key] == pytest.approx(value, rel=1e-5, abs=1e-6), key
+    assert from_onnx.policy_format == "onnx" and from_onnx.metrics.keys() == evaluate_run(tiny_run, store, ONE).metrics.keys()
 
 
 def test_policy_formats_refuse_unknown_names_and_missing_files(tiny_run):
