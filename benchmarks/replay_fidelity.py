@@ -2,7 +2,7 @@
 
 The variants of docs/retarget.md ("Processing"), each on the bundled sample's three motions: a grid of PD gain
 scales by velocity-target scales (PD velocity targets = scale x the recorded joint velocities), and iterative
-learning control (ILC) on the default replay, which corrects the PD targets over repeated replays until the simulated joints
+learning control (ILC) at the robot's own gains and half the velocities, which corrects the PD targets over repeated replays until the simulated joints
 follow the recorded angles (targets += gain x the next frame's joint error, per iteration). Reported per variant and
 motion: joint error against the record (RMS, one frame ahead, as the PD targets lead), forward velocity (mean,
 correlation with the onboard estimate) and pitch rate (correlation with the recorded gyro), falls, non-foot contact.
@@ -46,8 +46,8 @@ def ilc_playback(sim, joint_pos, joint_vel, fps, iterations: int, gain: float) -
 
 
 def variants(gains: list[float], velocity_scales: list[float], iterations: int, ilc_gain: float) -> dict:
-    """name -> (gain scale, velocity target scale, ILC iterations): every gain with every velocity scale, and the
-    default replay with ILC."""
+    """name -> (gain scale, velocity target scale, ILC iterations): every gain with every velocity scale, and ILC at
+    the robot's own gains with half the velocities."""
     grid = {f"gains x {g:g}, velocity targets x {v:g}": (g, v, 0) for g in gains for v in velocity_scales}
     ilc = f"gains x 1, velocity targets x {VELOCITY_TARGET_SCALE:g}, ILC {iterations} iterations (gain {ilc_gain:g})"
     return grid | ({ilc: (1.0, VELOCITY_TARGET_SCALE, iterations)} if iterations else {})
@@ -65,12 +65,12 @@ def main() -> None:
     ingest(None, store)
     motions = [store.load(motion_id) for motion_id in store.catalog(stage="raw")["motion_id"]]
     go1 = load_sim_model("go1")
+    joints = go1.morphology.canonical_joints
     print("| replay | motion | joint error (rad) | fwd sim / rec (m/s) | fwd corr. | pitch-rate corr. (gyro) | fell | non-foot (%) |")
     print("|---|---|---|---|---|---|---|---|")
     for name, (gains, velocity_scale, iterations) in variants(args.gains, args.velocity_scales, args.ilc_iterations, args.ilc_gain).items():
-        sim = go1.with_gain_scale(gains) if gains != 1.0 else go1
+        sim = go1.with_gain_scale(gains)
         for motion in motions:
-            joints = sim.morphology.canonical_joints
             joint_pos = motion.frames[field_columns("joint_pos", joints)].to_numpy()
             joint_vel = motion.frames[field_columns("joint_vel", joints)].to_numpy()
             playback = ilc_playback(sim, joint_pos, velocity_scale * joint_vel, motion.fps, iterations, args.ilc_gain)

@@ -13,6 +13,7 @@ from .. import __version__
 from ..evaluate.metrics import METRIC_BY_KEY, Metric
 from ..evaluate.report import format_value
 from ..evaluate.result import EvalResult
+from ..retarget.quality import MISMATCH_FLAGS
 from ..atomic import write_text_atomic
 from .suite import TRAIN_ON, LoadedSuite, cells
 
@@ -179,7 +180,7 @@ def _replay_note(replay: dict | None) -> str:
         note += f" Pitch rate against the recorded gyro: correlation {replay['pitch_rate_correlation']:.2f}."
     if "scaled_forward_mps" in replay:
         note += f" Scaled by leg length to this robot, the recorded speed is {replay['scaled_forward_mps']:+.3f} m/s."
-    mismatches = [flag for flag in replay.get("flags", []) if flag in ("velocity_mismatch", "pitch_mismatch")]
+    mismatches = [flag for flag in replay.get("flags", []) if flag in MISMATCH_FLAGS]
     if mismatches:
         note += f" **Flagged: the replay does not follow its record ({', '.join(mismatches)}), so its reference is less trustworthy.**"
     return note

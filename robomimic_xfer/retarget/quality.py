@@ -9,6 +9,8 @@ from .playback import Playback
 SLIDE_FLAG_SPEED = 0.1  # m/s: a replay whose feet slide faster than this while in contact is flagged
 MIN_FORWARD_CORRELATION = 0.5  # a replay whose forward velocity correlates less with its record is flagged
 MIN_PITCH_RATE_CORRELATION = 0.5  # ... and one whose pitch rate correlates less with the recorded gyro's
+VELOCITY_MISMATCH, PITCH_MISMATCH = "velocity_mismatch", "pitch_mismatch"
+MISMATCH_FLAGS = (VELOCITY_MISMATCH, PITCH_MISMATCH)  # the flags of a replay that does not follow its record
 
 
 def foot_slide_speed(feet_world: np.ndarray, contacts: np.ndarray, fps: float) -> float:
@@ -19,15 +21,19 @@ def foot_slide_speed(feet_world: np.ndarray, contacts: np.ndarray, fps: float) -
     return float(np.median(speed[held])) if held.any() else 0.0
 
 
-def _correlation(recorded: np.ndarray, simulated: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """The recorded and simulated signals after the first second (mostly the robot settling), the simulated one
-    smoothed over 0.1 s as an onboard estimate is, and their correlation (0 when either is constant)."""
-    start = min(int(fps), len(recorded) // 2)
+def _settled(signal: np.ndarray, fps: float) -> np.ndarray:
+    """``signal`` after its first second, mostly the robot settling."""
+    return signal[min(int(fps), len(signal) // 2):]
+
+
+def _correlation(recorded: np.ndarray, simulated: np.ndarray, fps: float) -> float:
+    """Correlation of the settled signals, the simulated one smoothed over 0.1 s as an onboard estimate is (0 when
+    either is constant)."""
     window = max(1, int(round(0.1 * fps)))
     padded = np.pad(simulated, (window // 2, window - 1 - window // 2), mode="edge")  # no dip at the ends
-    smoothed = np.convolve(padded, np.ones(window) / window, mode="valid")
-    a, b = recorded[start:], smoothed[start:]
-    return a, simulated[start:], float(np.corrcoef(a, b)[0, 1]) if a.std() > 1e-9 and b.std() > 1e-9 else 0.0
+    a = _settled(recorded, fps)
+    b = _settled(np.convolve(padded, np.ones(window) / window, mode="valid"), fps)
+    return float(np.corrcoef(a, b)[0, 1]) if a.std() > 1e-9 and b.std() > 1e-9 else 0.0
 
 
 def replay_agreement(frames, playback: Playback, fps: float) -> dict:
@@ -36,11 +42,12 @@ def replay_agreement(frames, playback: Playback, fps: float) -> dict:
     (``pitch_rate_correlation``: the gyro measures it directly, and a bound's stride is mostly pitch)."""
     agreement = {}
     if "base_lin_vel_x" in frames:
-        recorded, simulated, correlation = _correlation(frames["base_lin_vel_x"].to_numpy(), playback.base_lin_vel[:, 0], fps)
-        agreement |= {"recorded_forward_mps": float(recorded.mean()), "simulated_forward_mps": float(simulated.mean()),
-                      "forward_correlation": correlation}
+        recorded, simulated = frames["base_lin_vel_x"].to_numpy(), playback.base_lin_vel[:, 0]
+        agreement |= {"recorded_forward_mps": float(_settled(recorded, fps).mean()),
+                      "simulated_forward_mps": float(_settled(simulated, fps).mean()),
+                      "forward_correlation": _correlation(recorded, simulated, fps)}
     if "base_ang_vel_y" in frames:
-        agreement["pitch_rate_correlation"] = _correlation(frames["base_ang_vel_y"].to_numpy(), playback.base_ang_vel[:, 1], fps)[2]
+        agreement["pitch_rate_correlation"] = _correlation(frames["base_ang_vel_y"].to_numpy(), playback.base_ang_vel[:, 1], fps)
     return agreement
 
 
@@ -67,9 +74,9 @@ def flags(summary: dict) -> list[str]:
     if summary.get("foot_slide_mps", 0.0) > SLIDE_FLAG_SPEED:
         found.append("slides")
     if summary.get("forward_correlation", 1.0) < MIN_FORWARD_CORRELATION:
-        found.append("velocity_mismatch")
+        found.append(VELOCITY_MISMATCH)
     if summary.get("pitch_rate_correlation", 1.0) < MIN_PITCH_RATE_CORRELATION:
-        found.append("pitch_mismatch")
+        found.append(PITCH_MISMATCH)
     return found
 
 
