@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -36,10 +37,11 @@ print(json.dumps({
 def read_with_lerobot(root: Path, *indices: int) -> dict:
     if not (LEROBOT_CHECK / "lerobot").is_dir():
         pytest.skip(f"LeRobot not installed in {LEROBOT_CHECK} (`make test` installs it)")
-    environment = {**os.environ, "PYTHONPATH": f"{STUBS}{os.pathsep}{LEROBOT_CHECK}", "HF_HUB_OFFLINE": "1",
-                   "HF_HOME": str(root.parent / "hf-home")}
-    done = subprocess.run([sys.executable, "-c", READ, str(root), *map(str, indices)], capture_output=True, text=True,
-                          env=environment, timeout=300)
+    with tempfile.TemporaryDirectory() as hf_home:  # its caches, never beside the dataset (the sample is in the repo)
+        environment = {**os.environ, "PYTHONPATH": f"{STUBS}{os.pathsep}{LEROBOT_CHECK}", "HF_HUB_OFFLINE": "1",
+                       "HF_HOME": hf_home}
+        done = subprocess.run([sys.executable, "-c", READ, str(root), *map(str, indices)], capture_output=True,
+                              text=True, env=environment, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     return json.loads(done.stdout.strip().splitlines()[-1])
 
