@@ -16,6 +16,7 @@ from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
 from robomimic_xfer.evaluate.harness import run_subject
+from robomimic_xfer.evaluate.metrics import METRIC_BY_KEY
 from robomimic_xfer.evaluate.policies import POLICY_FORMATS, load_run_policy
 from robomimic_xfer.evaluate.recording import record_rollouts
 from robomimic_xfer.loaders.ingest import ingest
@@ -54,7 +55,7 @@ def test_evaluating_the_onnx_file_plays_the_same_rollouts(solo8_motion, tiny_run
     np.testing.assert_allclose(targets["onnx"], targets["torchscript"], atol=1e-4)
     assert np.abs(targets["onnx"] - reference.joint_pos[None, :second]).max() > 1e-3  # the policy acts: not open loop
     from_onnx = evaluate_run(tiny_run, store, ONE, "onnx")
-    assert from_onnx.policy_format == "onnx" and from_onnx.metrics.keys() == evaluate_run(tiny_run, store, ONE).metrics.keys()
+    assert from_onnx.policy_format == "onnx" and from_onnx.metrics.keys() >= METRIC_BY_KEY.keys()  # every metric
 
 
 def test_policy_formats_refuse_unknown_names_and_missing_files(tiny_run):
