@@ -8,7 +8,8 @@ Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): 
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
 under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
-the next ``observation.reference_frames`` reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles.
+the next ``observation.reference_frames`` reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles, and with domain
+randomisation each copy's drawn factors.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
 joint error), each logged by cause; ended copies restart by themselves. With the task's ``randomization``
@@ -147,7 +148,8 @@ class ImitationEnv:
         phase = 2 * np.pi * self.index / self.episode_lengths[self.motion]
         actor = np.hstack([quat, joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming()])
         qvel = self.states[:, self.batch.qvel]
-        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.library.joint_pos[self.motion, self.index]])
+        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.library.joint_pos[self.motion, self.index],
+                                self.randomizer.critic_features()])
         return actor, privileged
 
     def _upcoming(self) -> np.ndarray:

@@ -73,6 +73,8 @@ class Randomization(StrictModel):
     com_offset_m: float = Field(default=0.0, ge=0)  # the base's centre of mass moved by up to this along each axis
     observation_noise: ObservationNoise = ObservationNoise()
     pushes: Pushes = Pushes()
+    nominal_share: float = Field(default=0.0, ge=0, le=1)  # this share of episodes plays the nominal model
+    critic_sees_factors: bool = True  # the critic observes each copy's drawn factors (the actor never does)
 
     @model_validator(mode="after")
     def _positive(self) -> "Randomization":
@@ -84,6 +86,11 @@ class Randomization(StrictModel):
     @property
     def ranges(self) -> dict[str, tuple[float, float]]:
         return {name: getattr(self, name) for name in FACTORS if getattr(self, name) is not None}
+
+    @property
+    def randomizes_model(self) -> bool:
+        """Some factor or the centre of mass is drawn per episode (observation noise aside)."""
+        return bool(self.ranges) or self.com_offset_m > 0
 
 
 def nominal_factors(envs: int) -> dict[str, np.ndarray]:
@@ -128,6 +135,11 @@ class Randomizer:
                 self.values[name][envs] = self.rng.uniform(bounds[0], bounds[1], len(envs))
             if self.config.com_offset_m > 0:
                 self.com_offset[envs] = self.rng.uniform(-self.config.com_offset_m, self.config.com_offset_m, (len(envs), 3))
+            if self.config.nominal_share > 0:
+                nominal = envs[self.rng.random(len(envs)) < self.config.nominal_share]
+                for name, factor in FACTORS.items():
+                    self.values[name][nominal] = factor.nominal
+                self.com_offset[nominal] = 0.0
         self.apply(envs)
 
     def apply(self, envs: np.ndarray) -> None:
@@ -140,6 +152,19 @@ class Randomizer:
             self.next_push[envs] = self._push_interval(len(envs))
 
     # --- what the environment reads ---
+    def critic_features(self) -> np.ndarray:
+        """(envs, k): each randomised factor of each copy scaled to [0, 1] over the task's range, then the centre of
+        mass offset over its bound in [-1, 1]; none (k = 0) when the task randomises nothing or hides the factors."""
+        config, envs = self.config, len(self.com_offset)
+        if not (config.critic_sees_factors and config.randomizes_model):
+            return np.zeros((envs, 0))
+        columns = [(self.values[name] - low) / (high - low) if high > low else np.zeros(envs)
+                   for name, (low, high) in config.ranges.items()]
+        features = np.stack(columns, axis=1) if columns else np.zeros((envs, 0))
+        if config.com_offset_m > 0:
+            features = np.hstack([features, self.com_offset / config.com_offset_m])
+        return features
+
     def pd_scale(self) -> np.ndarray:
         """(envs,): the factor on kp and kd in the applied torque (PD gains times motor strength)."""
         return self.values["pd_gains"] * self.values["motor_strength"]

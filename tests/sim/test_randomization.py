@@ -168,3 +168,41 @@ def test_fixed_factors_hold_across_episodes_and_change_the_physics(trot):
     assert base_z[:10, 1].mean() < base_z[:10, 0].mean()  # the loaded copy sits lower
     assert np.array_equal(states[0, 2], states[0, 0])  # the first step of an episode: the latency copy acts on its own targets
     assert not np.array_equal(states[5, 2], states[5, 0])
+
+
+def test_the_critic_sees_each_copys_factors_scaled_to_their_ranges(solo8):
+    envs = 64
+    randomizer = Randomizer(ROBUST.randomization, solo8, envs, 0.02, np.random.default_rng(0))
+    randomizer.draw(np.arange(envs))
+    features = randomizer.critic_features()
+    ranges = ROBUST.randomization.ranges
+    assert features.shape == (envs, len(ranges) + 3)  # one column per ranged factor, then the centre of mass offset
+    for column, (name, (low, high)) in enumerate(ranges.items()):
+        assert np.allclose(low + features[:, column] * (high - low), randomizer.values[name])
+    assert features[:, : len(ranges)].min() >= 0 and features[:, : len(ranges)].max() <= 1
+    assert np.allclose(features[:, len(ranges):] * ROBUST.randomization.com_offset_m, randomizer.com_offset)
+    hidden = ROBUST.randomization.model_copy(update={"critic_sees_factors": False})
+    assert Randomizer(hidden, solo8, envs, 0.02, np.random.default_rng(0)).critic_features().shape == (envs, 0)
+    assert Randomizer(Randomization(), solo8, envs, 0.02, np.random.default_rng(0)).critic_features().shape == (envs, 0)
+
+
+def test_only_the_critics_observation_grows_with_the_factors(trot):
+    sim, reference = _reference(trot, "solo8")
+    actor, privileged = ImitationEnv(sim, reference, TASK, 3, seed=3).observations()
+    robust_actor, robust_privileged = ImitationEnv(sim, reference, ROBUST, 3, seed=3).observations()
+    assert robust_actor.shape == actor.shape
+    extra = robust_privileged.shape[1] - privileged.shape[1]
+    assert extra == len(ROBUST.randomization.ranges) + 3
+
+
+@pytest.mark.parametrize("share", [0.0, 0.5, 1.0])
+def test_the_nominal_share_of_episodes_plays_the_nominal_model(solo8, share):
+    envs = 400
+    config = ROBUST.randomization.model_copy(update={"nominal_share": share})
+    randomizer = Randomizer(config, solo8, envs, 0.02, np.random.default_rng(0))
+    randomizer.draw(np.arange(envs))
+    nominal = np.all([randomizer.values[name] == factor.nominal for name, factor in FACTORS.items()], axis=0)
+    nominal &= (randomizer.com_offset == 0).all(axis=1)
+    assert nominal.mean() == pytest.approx(share, abs=0.08)
+    pushed = randomizer.values["push_mps"] > 0
+    assert not (pushed & nominal).any() and (pushed | nominal).all()  # a nominal episode is never pushed
