@@ -21,8 +21,9 @@ much of a result is the simulator's. Everything but the physics is kept as MuJoC
 - the start: the MuJoCo placement (``SimModel.standing_state``: upright, lowest foot 2 mm above the floor, the
   reference's first pose, PD aimed at the ``holding_setpoint``), then held under the PD for ``task.control.hold_s``
   in PyBullet, as ``BatchSim.settled_state`` does in MuJoCo; then each joint angle perturbed by the seed's draw;
-- every policy step: the actor observation (``actor_observation``, as ``ImitationEnv.observations()[0]``), the
-  PD targets (``pd_targets``, as ``ImitationEnv.targets``), ``round(1 / (fps dt))`` physics steps, then the floor
+- every policy step: the actor observation (``actor_observation`` and the ``ObservationHistory``, as
+  ``ImitationEnv.observations()[0]``), the PD targets (``pd_targets``, as ``ImitationEnv.targets``),
+  ``round(1 / (fps dt))`` physics steps, then the floor
   contacts at the final state, classified by ``SimModel.classify_contacts`` (each PyBullet link stands for a geom of
   the MuJoCo body of the same name), and the reward terms of ``rewards.py`` with the environment's arguments.
 
@@ -48,6 +49,7 @@ from ..errors import XferError
 from ..quaternion import quat_rotate_inverse
 from ..robots.mjcf import SimModel, cleaned_urdf
 from ..robots.statics import holding_setpoint
+from ..sim.history import ObservationHistory
 from ..sim.reference import Reference
 from ..sim.rewards import reward_terms, total_reward
 from ..sim.task import TaskConfig
@@ -397,14 +399,18 @@ def _record_group(sim: SimModel, scale: float, reference: Reference, task: TaskC
             robot.set_state(state.base_pos, state.base_quat, state.joint_pos + noise, state.joint_vel, state.base_lin_vel,
                             state.base_ang_vel)
         previous = np.zeros((copies, num_actions))
+        history = ObservationHistory(copies, task.observation.history_steps, dof, num_actions)
         states = [robot.state() for robot in robots]
         for frame in range(steps_total):
             if policy is None:
                 actions = np.zeros((copies, num_actions))
             else:
-                observation = actor_observation(np.stack([s.base_quat for s in states]), np.stack([s.joint_pos for s in states]),
-                                                np.stack([s.joint_vel for s in states]), frame, reference,
-                                                task.observation.reference_frames)
+                joints = np.stack([s.joint_pos for s in states])
+                observation = np.hstack([
+                    actor_observation(np.stack([s.base_quat for s in states]), joints, np.stack([s.joint_vel for s in states]),
+                                      frame, reference, task.observation.reference_frames),
+                    history.observe(joints, np.full(copies, frame == 0)),
+                ])
                 actions = np.asarray(policy(observation), dtype=np.float64).reshape(copies, num_actions)
             joint_target, velocity_target = pd_targets(actions, frame, reference, task)
             correction = corrections(actions, task, dof)
@@ -424,6 +430,7 @@ def _record_group(sim: SimModel, scale: float, reference: Reference, task: TaskC
                 sigmas=sigmas, joint_error_kind=task.rewards.joint_error, foot_contact_kind=task.rewards.foot_contact_match,
             )
             previous = correction
+            history.push(correction)
             for key, value in (
                 ("joint_pos", joint_pos), ("joint_vel", np.stack([s.joint_vel for s in states])), ("joint_target", joint_target),
                 ("base_pos", np.stack([s.base_pos for s in states])), ("base_quat", quat),

@@ -8,7 +8,8 @@ Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): 
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
 under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
-the next ``observation.reference_frames`` reference frames. The critic also sees base height, base velocities, foot contacts and the reference angles, and with domain
+the next ``observation.reference_frames`` reference frames, then the actor's memory of its last
+``observation.history_steps`` steps (``history.py``). The critic also sees base height, base velocities, foot contacts and the reference angles, and with domain
 randomisation each copy's drawn factors.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
@@ -27,6 +28,7 @@ from ..canonical import LEGS
 from ..quaternion import quat_rotate_inverse
 from ..robots.mjcf import SimModel
 from .backends import make_batch
+from .history import ObservationHistory
 from .library import MotionLibrary
 from .motion_sampling import MotionSampler
 from .pca import MotionPCA, motion_features
@@ -92,6 +94,7 @@ class ImitationEnv:
         self.start = np.zeros(envs, dtype=np.int64)  # the frame each copy's episode started at
         self.previous_action = np.zeros((envs, self.num_actions))
         self.first = np.ones(envs, dtype=bool)
+        self.history = ObservationHistory(envs, task.observation.history_steps, self.dof, self.num_actions)
         features = 4 + self.dof + 6  # quaternion, joint angles, base linear and angular velocity
         self.window = np.zeros((envs, task.pca.window, features)) if self.pca else None
         self.contacts = np.zeros((envs, 4), dtype=bool)
@@ -146,7 +149,8 @@ class ImitationEnv:
         qpos = self.states[:, self.batch.qpos]
         joint_pos, joint_vel, quat = self.randomizer.observation_noise(*self._joint_state(self.states), qpos[:, 3:7])
         phase = 2 * np.pi * self.index / self.episode_lengths[self.motion]
-        actor = np.hstack([quat, joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming()])
+        actor = np.hstack([quat, joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming(),
+                           self.history.observe(joint_pos, self.first)])
         qvel = self.states[:, self.batch.qvel]
         privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.library.joint_pos[self.motion, self.index],
                                 self.randomizer.critic_features()])
@@ -237,6 +241,7 @@ class ImitationEnv:
             substep_joint_vel=qd_before,
         )
         self.previous_action = correction
+        self.history.push(correction)
         self.first[:] = False
         done = terminated | time_outs
         self.reset(np.flatnonzero(done))

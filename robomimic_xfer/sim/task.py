@@ -40,6 +40,7 @@ class Control(StrictModel):
 
 class Observation(StrictModel):
     reference_frames: int = Field(default=0, ge=0)  # upcoming reference frames (joint targets, contacts) the actor sees
+    history_steps: int = Field(default=0, ge=0, le=50)  # past policy steps (observed angles, corrections) the actor sees
 
 
 class MotionSampling(StrictModel):

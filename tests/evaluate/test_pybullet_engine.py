@@ -194,6 +194,28 @@ def test_policy_sees_actor_observations_and_corrects_the_targets(solo8, trot):
     assert np.abs(rollouts.joint_pos[:, -1] - open_loop.joint_pos[:, -1]).max() > 0.05
 
 
+def test_policy_with_a_memory_sees_its_last_angles_and_corrections(solo8, trot):
+    """``observation.history_steps`` in PyBullet: the same memory, in the same place, as ``ImitationEnv``'s."""
+    reference = _cut(trot, 8)
+    dof = solo8.morphology.dof
+    seen = []
+
+    def policy(observations: np.ndarray) -> np.ndarray:
+        seen.append(observations.copy())
+        return np.full((len(observations), dof), 0.4)
+
+    task = TASK.model_copy(update={"control": TASK.control.model_copy(update={"hold_s": 0.3}),
+                                   "observation": TASK.observation.model_copy(update={"history_steps": 2})})
+    record_rollouts_pybullet(solo8, reference, task, PROTOCOL, policy)
+    width = 4 + 2 * dof + 2 + task.observation.reference_frames * (dof + 4)
+    assert all(obs.shape == (1, width + 2 * (dof + dof)) for obs in seen)
+    angles = [obs[0, 4 : 4 + dof] for obs in seen]
+    memory = [obs[0, width:] for obs in seen]
+    np.testing.assert_array_equal(memory[0], np.concatenate([angles[0], angles[0], np.zeros(2 * dof)]))
+    correction = task.control.action_scale * np.tanh(0.4)
+    np.testing.assert_allclose(memory[3], np.concatenate([angles[2], angles[1], np.full(2 * dof, correction)]))
+
+
 def test_engine_registry():
     assert DEFAULT_ENGINE == "mujoco" and set(ENGINES) == {"mujoco", "pybullet"}
     assert engine_recorder("mujoco") is record_rollouts

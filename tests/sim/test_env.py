@@ -70,6 +70,34 @@ def test_upcoming_reference_frames_are_observed(trot):
     np.testing.assert_allclose(upcoming[1, :24], reference.joint_pos[[last - 1, last, last]].reshape(-1))
 
 
+def test_the_actor_remembers_its_last_observed_angles_and_corrections(trot):
+    sim, reference = _reference(trot, "solo8")
+    task = PAPER.model_copy(update={"observation": PAPER.observation.model_copy(update={"history_steps": 2}),
+                                    "terminations": PAPER.terminations.off()})
+    env = ImitationEnv(sim, reference, task, envs=2)
+    angles = lambda obs: obs[:, 4:12]  # noqa: E731  the observed joint angles
+    first = env.observations()[0]
+    assert first.shape == (2, 22 + 2 * (8 + 8))
+    np.testing.assert_array_equal(first[:, 22:38], np.tile(angles(first), 2))  # before the first step: the first angles
+    np.testing.assert_array_equal(first[:, 38:], 0.0)  # ... and no corrections
+    actions = [np.full((2, 8), 0.3), np.full((2, 8), -0.2)]
+    seen = [first]
+    for action in actions:
+        env.step(action)
+        seen.append(env.observations()[0])
+    memory = seen[2][:, 22:]
+    np.testing.assert_array_equal(memory[:, :8], angles(seen[1]))  # newest first
+    np.testing.assert_array_equal(memory[:, 8:16], angles(seen[0]))
+    np.testing.assert_allclose(memory[:, 16:24], task.control.action_scale * np.tanh(-0.2))
+    np.testing.assert_allclose(memory[:, 24:32], task.control.action_scale * np.tanh(0.3))
+    env.reset(np.array([1]))  # a new episode forgets
+    restarted = env.observations()[0]
+    np.testing.assert_array_equal(restarted[1, 22:38], np.tile(angles(restarted)[1], 2))
+    np.testing.assert_array_equal(restarted[1, 38:], 0.0)
+    np.testing.assert_array_equal(restarted[0, 22:], memory[0])
+    env.batch.close()
+
+
 def test_zero_correction_reproduces_open_loop_playback_exactly(trot):
     sim, reference = _reference(trot, "solo8")
     quiet = PAPER.model_copy(update={"terminations": PAPER.terminations.off()})
