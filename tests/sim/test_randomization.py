@@ -32,7 +32,7 @@ def _changed(model, nominal) -> set[str]:
 
 def test_shipped_tasks_randomise_only_in_robust():
     assert TASK.randomization == Randomization() and load_task("paper").randomization == Randomization()
-    assert set(ROBUST.randomization.ranges) == set(FACTORS)
+    assert set(ROBUST.randomization.ranges) == set(FACTORS) - {"latency_ms"}  # latency costs tracking for no robustness
     # robust extends faithful: everything else is the default task's
     assert ROBUST.model_copy(update={"randomization": Randomization()}) == TASK
 

@@ -1,7 +1,9 @@
 # The default task with domain randomisation (`--task robust`; the leaderboards' "PPO + DR" rows): each episode's
-# copy gets its own floor friction, payload, motor strength, PD gains, action latency and pushes, and the actor's
-# proprioception is noisy, so the policy cannot rely on the nominal model. docs/train.md ("Domain randomisation")
-# documents every key; `xfer eval --protocol robustness` measures what it buys.
+# copy gets its own floor friction, payload, motor strength, PD gains and pushes, the critic sees them, and the
+# actor's proprioception is noisy, so the policy cannot rely on the nominal model. No action latency: trained under
+# 0-20 ms of it, a policy tracked the nominal model about twice as badly, for no gain in the robustness sweep, where
+# no policy fails on latency (docs/train.md, "Which factors cost the tracking"). docs/train.md ("Domain
+# randomisation") documents every key; `xfer eval --protocol robustness` measures what it buys.
 extends: faithful
 randomization:
   friction: [0.5, 1.25]          # sliding friction of every contact (the models' own: 1.0)
@@ -9,7 +11,6 @@ randomization:
   com_offset_m: 0.01             # the base's centre of mass moved by up to 1 cm along each axis
   motor_strength: [0.85, 1.0]    # applied torques and torque limits times this
   pd_gains: [0.9, 1.1]           # kp and kd times this
-  latency_ms: [0.0, 20.0]        # PD targets applied this late (up to one policy step)
   push_mps: [0.0, 0.3]           # each push changes the base's horizontal velocity by this much ...
   pushes:
     interval_s: [1.0, 3.0]       # ... every 1-3 s
