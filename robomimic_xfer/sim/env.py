@@ -9,8 +9,8 @@ Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): 
 under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
 the next ``observation.reference_frames`` reference frames, then the actor's memory of its last
-``observation.history_steps`` steps (``history.py``). The critic also sees base height, base velocities, foot contacts and the reference angles, and with domain
-randomisation each copy's drawn factors.
+``observation.history_steps`` steps (``history.py``). The critic also sees base height, base velocities, foot
+contacts and the reference angles, and with domain randomisation each copy's drawn factors.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
 joint error), each logged by cause; ended copies restart by themselves. With the task's ``randomization``
