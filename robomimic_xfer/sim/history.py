@@ -18,13 +18,8 @@ class ObservationHistory:
         self.corrections = np.zeros((envs, steps, actions))
         self._observed = np.zeros((envs, dof))
 
-    @property
-    def size(self) -> int:
-        """Values it adds to each copy's observation."""
-        return self.joint_pos[0].size + self.corrections[0].size
-
     def observe(self, joint_pos: np.ndarray, first: np.ndarray) -> np.ndarray:
-        """(envs, size): the memory this observation carries; ``joint_pos`` (envs, dof) is the angles observed now,
+        """(envs, steps x (dof + actions)): the memory this observation carries; ``joint_pos`` (envs, dof) is the angles observed now,
         ``first`` (envs,) bool the copies about to take an episode's first step (their memory starts over)."""
         if self.steps == 0:
             return np.zeros((len(joint_pos), 0))

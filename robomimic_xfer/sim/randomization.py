@@ -160,10 +160,9 @@ class Randomizer:
             return np.zeros((envs, 0))
         columns = [(self.values[name] - low) / (high - low) if high > low else np.zeros(envs)
                    for name, (low, high) in config.ranges.items()]
-        features = np.stack(columns, axis=1) if columns else np.zeros((envs, 0))
         if config.com_offset_m > 0:
-            features = np.hstack([features, self.com_offset / config.com_offset_m])
-        return features
+            columns += list((self.com_offset / config.com_offset_m).T)
+        return np.column_stack(columns)
 
     def pd_scale(self) -> np.ndarray:
         """(envs,): the factor on kp and kd in the applied torque (PD gains times motor strength)."""
