@@ -31,7 +31,7 @@ class CellJob:
     train_motion_ids: list[str]  # the references the policy trains on (empty for open loop)
     method: dict  # the suite's Method, dumped
     seed: int | None  # None for open loop
-    budget: dict | None  # the suite's Budget, dumped; None for open loop, which trains nothing
+    budget: dict | None  # the run's Budget (the suite's, or a multiple: ``BUDGET_PER``), dumped; None for open loop
     task: dict  # the resolved task, overrides applied (keys at their defaults left out): a changed task reruns the cell
     protocol: dict  # the protocol's keys that differ from the default protocol
     engines: list[str]  # other simulators the cell is also evaluated in
@@ -50,11 +50,12 @@ class CellJob:
 def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store: Path, out: Path, threads: int) -> CellJob:
     """The job of ``cell``; ``references`` maps each suite motion's label to its reference id for the cell's robot and
     retargeting."""
+    budget = cell.budget(loaded.suite)
     spec = {
         "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": references[cell.motion],
         "train_motion_ids": [references[label] for label in cell.training_motions(loaded.suite.motions)],
-        "method": cell.method.model_dump(), "seed": cell.seed,
-        "budget": loaded.suite.budget.model_dump() if cell.method.policy == "ppo" else None,
+        "method": cell.method.specification(), "seed": cell.seed,
+        "budget": None if budget is None else budget.model_dump(),
         "task": loaded.task(cell.method).model_dump(exclude_defaults=True), "protocol": loaded.suite.protocol_keys,
         "engines": loaded.suite.engines, "toolkit_version": __version__,
     }

@@ -15,7 +15,7 @@ from ..evaluate.report import format_value
 from ..evaluate.result import EvalResult
 from ..retarget.quality import MISMATCH_FLAGS
 from ..atomic import write_text_atomic
-from .suite import TRAIN_ON, LoadedSuite, cells
+from .suite import BUDGET_PER, TRAIN_ON, LoadedSuite, cells
 
 VERSIONED = ("robomimic-xfer", "mujoco", "torch", "rsl-rl-lib", "numpy", "pin", "example-robot-data-loaders")  # what moves the numbers
 
@@ -96,7 +96,8 @@ def _cell_entry(result: EvalResult) -> dict:
     return {
         "key": cell.key, "robot": result.robot, "motion": cell.motion, "motion_id": result.motion_id,
         "method": cell.method["name"], "retarget": cell.method["retarget"], "policy": cell.method["policy"],
-        "pca": cell.method["pca"], "train_on": cell.method.get("train_on", "motion"), "seed": cell.seed, "metrics": result.metrics,
+        "pca": cell.method["pca"], "train_on": cell.method.get("train_on", "motion"),
+        "budget_per": cell.method.get("budget_per", "run"), "seed": cell.seed, "metrics": result.metrics,
         "training": None if result.training is None else result.training.model_dump(), "replay": result.replay,
         "worse_than_open_loop": result.worse_than_open_loop,
         **({} if result.robustness is None else {"robustness_score": result.robustness.score, "robustness": result.robustness.model_dump()}),
@@ -151,8 +152,8 @@ def render_markdown(document: dict) -> str:
 
 def _training_scope_notes(entries: list[dict]) -> list[str]:
     """One line per method whose policies train on more than the motion they are evaluated on (``TRAIN_ON``)."""
-    scopes = dict.fromkeys((entry["method"], entry.get("train_on", "motion")) for entry in entries)
-    return [f"Rows `{method}`: {TRAIN_ON[scope]}, on the same budget as one specialist." for method, scope in scopes if scope != "motion"]
+    scopes = dict.fromkeys((entry["method"], entry.get("train_on", "motion"), entry.get("budget_per", "run")) for entry in entries)
+    return [f"Rows `{method}`: {TRAIN_ON[scope]}, on {BUDGET_PER[per]}." for method, scope, per in scopes if scope != "motion"]
 
 
 def _robustness_notes(protocol: dict, entries: list[dict]) -> list[str]:

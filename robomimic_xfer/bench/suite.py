@@ -23,6 +23,10 @@ TRAIN_ON = {  # what a trained method's policies learn from, per robot and seed
     "suite": "one policy over every motion of the suite (a generalist), evaluated on each",
     "others": "one policy per motion over every other motion of the suite (leave one out: evaluated on the motion it never saw)",
 }
+BUDGET_PER = {  # how much of the suite's budget a trained method's run gets
+    "run": "the same budget as one specialist",
+    "motion": "the budget of all the specialists of the motions it trains on (the suite's budget times their number)",
+}
 SHARED_RUNS = "_suite"  # cells/<robot>/_suite/<method>: the run a generalist's cells share (no motion slug starts with _)
 
 
@@ -32,6 +36,7 @@ class Method(StrictModel):
     policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
     pca: bool = False  # with ppo: add the PCA motion reward
     train_on: Literal[tuple(TRAIN_ON)] = "motion"  # type: ignore[valid-type]  # with ppo: a name of TRAIN_ON
+    budget_per: Literal[tuple(BUDGET_PER)] = "run"  # type: ignore[valid-type]  # with ppo: a name of BUDGET_PER
     task: str | None = None  # this method's task: a shipped task's name or a YAML relative to the suite (default: the suite's)
     overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
 
@@ -48,7 +53,14 @@ class Method(StrictModel):
     def _trains_to_choose(self) -> "Method":
         if self.policy == "open-loop" and self.train_on != "motion":
             raise ValueError(f"train_on {self.train_on!r}: an open-loop method trains nothing")
+        if self.policy == "open-loop" and self.budget_per != "run":
+            raise ValueError(f"budget_per {self.budget_per!r}: an open-loop method trains nothing")
         return self
+
+    def specification(self) -> dict:
+        """The method as a cell's specification records it: every key, except ``budget_per`` at its default (added
+        after the first tables were made, so it leaves their cells current)."""
+        return self.model_dump(exclude={"budget_per"} if self.budget_per == "run" else None)
 
 
 class Budget(StrictModel):
@@ -61,6 +73,11 @@ class Budget(StrictModel):
         if self.minutes is None and self.iterations is None:
             raise ValueError("give minutes, iterations or both: training stops at whichever comes first")
         return self
+
+    def times(self, runs: int) -> "Budget":
+        """``runs`` times this budget: minutes and iterations multiplied, the copies as they are."""
+        return self.model_copy(update={"minutes": self.minutes and self.minutes * runs,
+                                       "iterations": self.iterations and self.iterations * runs})
 
 
 class Suite(StrictModel):
@@ -190,6 +207,12 @@ class Cell:
     @property
     def _method_seed(self) -> str:
         return slug(self.method.name) + ("" if self.seed is None else f"-seed{self.seed}")
+
+    def budget(self, suite: Suite) -> Budget | None:
+        """The training budget of this cell's run (``BUDGET_PER``); None for open loop, which trains nothing."""
+        if self.method.policy == "open-loop":
+            return None
+        return suite.budget.times(len(self.training_motions(suite.motions))) if self.method.budget_per == "motion" else suite.budget
 
     def training_motions(self, motions: list[str]) -> list[str]:
         """The labels among the suite's ``motions`` this cell's policy trains on (none for open loop)."""
