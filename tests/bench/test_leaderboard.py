@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from robomimic_xfer.bench.leaderboard import (
     SPEED_MARK, WORSE_MARK, check_tables, installed_versions, leaderboard_document, render_markdown, version_differences, write_tables,
 )
-from robomimic_xfer.bench.suite import TRAIN_ON, cells
+from robomimic_xfer.bench.suite import BUDGET_PER, TRAIN_ON, cells
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
 from robomimic_xfer.evaluate.result import EvalResult
@@ -34,7 +34,7 @@ def fake_results(loaded, nonfoot: dict[str, float]) -> list[dict]:
                          "fall_tilt_rad": 1.0, "threads": 1},
             "task": TASK, "pca_source": "store", "evaluated_on": {},
             "cell": {"suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion,
-                     "method": cell.method.model_dump(), "seed": cell.seed, "digest": "0" * 16},
+                     "method": cell.method.specification(), "seed": cell.seed, "digest": "0" * 16},
         })
     return results
 
@@ -78,13 +78,16 @@ def test_methods_trained_on_other_motions_are_explained(tmp_path):
         {"name": "open loop (mask)", "retarget": "mask", "policy": "open-loop"},
         {"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"},
         {"name": "generalist", "retarget": "mask", "policy": "ppo", "train_on": "suite"},
-        {"name": "left out", "retarget": "mask", "policy": "ppo", "train_on": "others"}])
+        {"name": "left out", "retarget": "mask", "policy": "ppo", "train_on": "others"},
+        {"name": "generalist, 2x", "retarget": "mask", "policy": "ppo", "train_on": "suite", "budget_per": "motion"}])
     document = leaderboard_document(loaded, typed(fake_results(loaded, {"open loop (mask)": 0.2, "PPO (mask)": 0.0,
-                                                                         "generalist": 0.01, "left out": 0.02})))
-    assert [entry["train_on"] for entry in document["cells"][:4]] == ["motion", "motion", "suite", "others"]
+                                                                         "generalist": 0.01, "left out": 0.02, "generalist, 2x": 0.0})))
+    assert [entry["train_on"] for entry in document["cells"][:5]] == ["motion", "motion", "suite", "others", "suite"]
+    assert [entry["budget_per"] for entry in document["cells"][:5]] == ["run"] * 4 + ["motion"]
     notes = [line for line in render_markdown(document).splitlines() if line.startswith("Rows `")]
     assert notes == [f"Rows `generalist`: {TRAIN_ON['suite']}, on the same budget as one specialist.",
-                     f"Rows `left out`: {TRAIN_ON['others']}, on the same budget as one specialist."]
+                     f"Rows `left out`: {TRAIN_ON['others']}, on the same budget as one specialist.",
+                     f"Rows `generalist, 2x`: {TRAIN_ON['suite']}, on {BUDGET_PER['motion']}."]
 
 
 def test_missing_cells_are_refused(tiny_suite):

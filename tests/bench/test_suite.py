@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from robomimic_xfer.bench.cell import cell_job, training_groups
-from robomimic_xfer.bench.suite import TRAIN_ON, cells, list_suites, load_suite
+from robomimic_xfer.bench.suite import BUDGET_PER, TRAIN_ON, cells, list_suites, load_suite
 from robomimic_xfer.yaml_config import ConfigError
 
 from tests.bench.conftest import write_suite
@@ -52,6 +52,9 @@ def test_digest_follows_the_content(tmp_path):
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "others"}]},
      r"train on the other motions \(train_on: others\): the suite needs two motions or more"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "all"}]}, r"methods.0.train_on: Input should be 'motion', 'suite' or 'others'"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "open-loop", "budget_per": "motion"}]},
+     r"methods.0: Value error, budget_per 'motion': an open-loop method trains nothing"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "budget_per": "cell"}]}, r"methods.0.budget_per: Input should be 'run' or 'motion'"),
 
     ({"protocol": "nope"}, r"tiny.yaml: protocol: .*no protocol 'nope'; shipped protocols: default, robustness"),
     ({"protocol": {"sweep": {"gravity": [1.0]}}}, r"tiny.yaml: protocol: .*unknown factor\(s\) gravity"),
@@ -102,6 +105,31 @@ def test_each_method_trains_on_its_motion_the_suite_or_the_others(tmp_path):
     units = training_groups(list(jobs.values()))  # the generalist's three cells run as one unit, every other cell alone
     assert sorted(len(unit) for unit in units) == [1] * 6 + [3]
     assert len({job.digest for job in jobs.values()}) == len(jobs)
+
+
+def test_budget_per_motion_gives_a_run_the_budget_of_the_specialists_it_replaces(tmp_path):
+    motions = ["trot forward slowly", "trot backward slowly", "bound forward slowly"]
+    methods = [{"name": f"{scope} {per}", "retarget": "mask", "policy": "ppo", "train_on": scope, "budget_per": per}
+               for scope in TRAIN_ON for per in BUDGET_PER] + [{"name": "open loop", "retarget": "mask", "policy": "open-loop"}]
+    loaded = write_suite(tmp_path, motions=motions, methods=methods, budget={"minutes": 6, "iterations": 10, "envs": 4})
+    references = {label: f"id-{index}" for index, label in enumerate(motions)}
+    jobs = {cell.method.name: cell_job(loaded, cell, references, tmp_path / "store", tmp_path / "out", 1)
+            for cell in cells(loaded.suite) if cell.motion == motions[0]}
+    runs = {"motion": 1, "suite": 3, "others": 2}  # the motions each scope trains on
+    for scope in TRAIN_ON:
+        assert jobs[f"{scope} run"].budget == {"minutes": 6, "iterations": 10, "envs": 4}
+        assert jobs[f"{scope} motion"].budget == {"minutes": 6 * runs[scope], "iterations": 10 * runs[scope], "envs": 4}
+    assert jobs["open loop"].budget is None
+    assert "budget_per" not in jobs["suite run"].method and jobs["suite motion"].method["budget_per"] == "motion"
+    assert jobs["suite run"].digest != jobs["suite motion"].digest
+
+
+def test_budget_per_run_leaves_cells_made_before_the_key_current(tmp_path):
+    method = {"name": "a", "retarget": "mask", "policy": "ppo"}
+    before, spelled = (write_suite(tmp_path, methods=[methods]) for methods in (method, method | {"budget_per": "run"}))
+    first, second = (cell_job(loaded, cells(loaded.suite)[0], dict.fromkeys(loaded.suite.motions, "id"), tmp_path, tmp_path, 1)
+                     for loaded in (before, spelled))
+    assert first.digest == second.digest and before.digest == spelled.digest
 
 
 def test_a_suite_names_a_shipped_protocol_and_other_engines(tmp_path):
