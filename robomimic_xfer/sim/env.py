@@ -105,11 +105,13 @@ class ImitationEnv:
     def reset(self, envs: np.ndarray) -> None:
         """Restart ``envs`` on motions drawn by the sampler: at the motion's settled first pose, or (reference state
         initialisation) at a random frame of it."""
+        if not len(envs):  # most policy steps restart no copy (an empty draw consumes no randomness)
+            return
         self.motion[envs] = self.sampler.sample(len(envs))
         self.randomizer.draw(envs)
         self.states[envs] = self.initial_states[self.motion[envs]]
         self.index[envs] = 0
-        if self.task.reference_state_init and len(envs):
+        if self.task.reference_state_init:
             frames = self.rng.integers(0, self.episode_lengths[self.motion[envs]])
             self.index[envs] = frames
             self.states[envs] = [self._reference_state(motion, frame) for motion, frame in zip(self.motion[envs], frames)]
