@@ -75,6 +75,7 @@ class Randomization(StrictModel):
     pushes: Pushes = Pushes()
     nominal_share: float = Field(default=0.0, ge=0, le=1)  # this share of episodes plays the nominal model
     critic_sees_factors: bool = True  # the critic observes each copy's drawn factors (the actor never does)
+    curriculum_steps: int = Field(default=0, ge=0)  # policy steps (all copies) over which the draws widen from nominal to the ranges
 
     @model_validator(mode="after")
     def _positive(self) -> "Randomization":
@@ -124,7 +125,14 @@ class Randomizer:
         self.pushes = "push_mps" in varied
         self.noise = config.observation_noise if not self.fixed else ObservationNoise()
         self.next_push = np.full(envs, np.iinfo(np.int64).max)
+        self.spread = 0.0 if config.curriculum_steps and not self.fixed else 1.0  # how far the draws reach from nominal
         self.apply(np.arange(envs))
+
+    def widen(self, policy_steps: int) -> None:
+        """Set the curriculum's ``spread`` for a run that has taken ``policy_steps`` (all copies together): draws move
+        from nominal (0) to the task's whole ranges (1) linearly over ``curriculum_steps``; without one, always 1."""
+        if self.config.curriculum_steps and not self.fixed:
+            self.spread = min(1.0, policy_steps / self.config.curriculum_steps)
 
     def draw(self, envs: np.ndarray) -> None:
         """New factors for the copies ``envs`` (those starting an episode), applied to their models."""
@@ -132,9 +140,10 @@ class Randomizer:
             return
         if not self.fixed:
             for name, bounds in self.config.ranges.items():
-                self.values[name][envs] = self.rng.uniform(bounds[0], bounds[1], len(envs))
+                drawn, nominal = self.rng.uniform(bounds[0], bounds[1], len(envs)), FACTORS[name].nominal
+                self.values[name][envs] = drawn if self.spread == 1.0 else nominal + self.spread * (drawn - nominal)
             if self.config.com_offset_m > 0:
-                self.com_offset[envs] = self.rng.uniform(-self.config.com_offset_m, self.config.com_offset_m, (len(envs), 3))
+                self.com_offset[envs] = self.spread * self.rng.uniform(-self.config.com_offset_m, self.config.com_offset_m, (len(envs), 3))
             if self.config.nominal_share > 0:
                 nominal = envs[self.rng.random(len(envs)) < self.config.nominal_share]
                 for name, factor in FACTORS.items():

@@ -157,6 +157,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
     try:
         for iteration in range(start_iteration, start_iteration + total):
             tick = time.perf_counter()
+            env.env.randomizer.widen(iteration * task.ppo.steps_per_env * task.ppo.envs)
             with torch.inference_mode():
                 for _ in range(task.ppo.steps_per_env):
                     actions = runner.alg.act(observations)
@@ -171,6 +172,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
                 "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
                 "env_steps": (iteration + 1) * task.ppo.steps_per_env * task.ppo.envs, "elapsed_s": time.perf_counter() - started,
                 **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
+                **({"randomization/spread": env.env.randomizer.spread} if task.randomization.curriculum_steps else {}),
             }
             if not all(math.isfinite(value) for key, value in line.items() if key.startswith("loss/")):
                 raise XferError(f"iteration {iteration}: PPO losses are not finite ({', '.join(f'{k} {v}' for k, v in line.items() if k.startswith('loss/'))}); "

@@ -206,3 +206,42 @@ def test_the_nominal_share_of_episodes_plays_the_nominal_model(solo8, share):
     assert nominal.mean() == pytest.approx(share, abs=0.08)
     pushed = randomizer.values["push_mps"] > 0
     assert not (pushed & nominal).any() and (pushed | nominal).all()  # a nominal episode is never pushed
+
+
+def test_the_curriculum_widens_the_draws_from_nominal_to_the_ranges(solo8):
+    envs, steps = 200, 1000
+    config = ROBUST.randomization.model_copy(update={"curriculum_steps": steps})
+    randomizer = Randomizer(config, solo8, envs, 0.02, np.random.default_rng(0))
+    full = Randomizer(ROBUST.randomization, solo8, envs, 0.02, np.random.default_rng(0))
+    assert randomizer.spread == 0.0 and full.spread == 1.0
+    randomizer.draw(np.arange(envs))  # before any step: every copy nominal
+    assert all(np.all(randomizer.values[name] == factor.nominal) for name, factor in FACTORS.items())
+    assert not randomizer.com_offset.any()
+    for taken, spread in ((250, 0.25), (500, 0.5), (4000, 1.0)):
+        randomizer.widen(taken)
+        randomizer.rng, full.rng = np.random.default_rng(1), np.random.default_rng(1)  # the same draws, widened or not
+        randomizer.draw(np.arange(envs))
+        full.draw(np.arange(envs))
+        assert randomizer.spread == spread
+        for name, (low, high) in config.ranges.items():
+            nominal = FACTORS[name].nominal
+            assert np.allclose(randomizer.values[name], nominal + spread * (full.values[name] - nominal))
+            assert np.all(np.abs(randomizer.values[name] - nominal) <= spread * max(high - nominal, nominal - low) + 1e-12)
+        assert np.allclose(randomizer.com_offset, spread * full.com_offset)
+    fixed = _fixed(solo8, friction=0.5)
+    fixed.widen(0)  # an evaluation sweep's factors are what it set, whatever the task's curriculum
+    assert fixed.spread == 1.0 and fixed.values["friction"][0] == 0.5
+
+
+def test_training_widens_the_curriculum_by_policy_steps_across_a_resume(solo8_motion, tmp_path):
+    import json
+
+    from robomimic_xfer.train.runner import TrainRequest, train
+
+    store, motion_id = solo8_motion
+    keys = {"randomization.curriculum_steps": 128, "ppo.envs": 4, "ppo.steps_per_env": 8, "ppo.mini_batches": 1, "ppo.save_interval": 1}
+    run = tmp_path / "run"
+    train(TrainRequest("solo8", [motion_id], with_overrides(ROBUST, keys | {"ppo.iterations": 3}, "test"), run, record=False), store)
+    train(TrainRequest("solo8", [motion_id], with_overrides(ROBUST, keys | {"ppo.iterations": 2}, "test"), run, resume=run, record=False), store)
+    spreads = [json.loads(line)["randomization/spread"] for line in (run / "metrics.jsonl").read_text().splitlines()]
+    assert spreads == [0.0, 0.25, 0.5, 0.75, 1.0]  # 32 policy steps an iteration, as each began; a resume goes on
