@@ -5,7 +5,8 @@ description: >
   and by our foot-trajectory IK, played open loop and tracked by residual PPO policies: the default `faithful`
   task (with and without the PCA motion reward) and, for comparison, the paper's own task (`--task paper`); then
   one generalist policy over all three motions, and leave-one-out policies trained on two motions and evaluated on
-  the third, each on the budget of one specialist; and the default task with domain randomisation (`--task robust`).
+  the third, each on the budget of one specialist and again on the budget of all the specialists of the motions it
+  trains on (three and two); and the default task with domain randomisation (`--task robust`).
   Every cell is also scored under the robustness protocol's sweep (friction, payload, latency, motor strength,
   pushes) and played in PyBullet (sim-to-sim). One training seed per cell on a fixed wall-clock budget, so the
   numbers are for these 2-core machines and a short budget, not the paper's 80M steps.
@@ -21,6 +22,8 @@ methods:
   - {name: PPO paper task (mask), retarget: mask, policy: ppo, task: paper}
   - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
   - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others}
+  - {name: "PPO generalist (mask), 3x budget", retarget: mask, policy: ppo, train_on: suite, budget_per: motion}
+  - {name: "PPO leave-one-out (mask), 2x budget", retarget: mask, policy: ppo, train_on: others, budget_per: motion}
   - {name: PPO + DR (mask), retarget: mask, policy: ppo, task: robust}
 seeds: [0]
 budget:
