@@ -19,8 +19,9 @@ class ObservationHistory:
         self._observed = np.zeros((envs, dof))
 
     def observe(self, joint_pos: np.ndarray, first: np.ndarray) -> np.ndarray:
-        """(envs, steps x (dof + actions)): the memory this observation carries; ``joint_pos`` (envs, dof) is the angles observed now,
-        ``first`` (envs,) bool the copies about to take an episode's first step (their memory starts over)."""
+        """(envs, steps x (dof + actions)): the memory this observation carries; ``joint_pos`` (envs, dof) is the
+        angles observed now, ``first`` (envs,) bool the copies about to take an episode's first step (their memory
+        starts over)."""
         if self.steps == 0:
             return np.zeros((len(joint_pos), 0))
         self.joint_pos[first] = joint_pos[first, None]

@@ -125,7 +125,8 @@ class Randomizer:
         self.pushes = "push_mps" in varied
         self.noise = config.observation_noise if not self.fixed else ObservationNoise()
         self.next_push = np.full(envs, np.iinfo(np.int64).max)
-        self.spread = 0.0 if config.curriculum_steps and not self.fixed else 1.0  # how far the draws reach from nominal
+        self.spread = 1.0  # how far the draws reach from nominal: 0 (nominal) to 1 (the whole ranges)
+        self.widen(0)
         self.apply(np.arange(envs))
 
     def widen(self, policy_steps: int) -> None:
@@ -140,16 +141,19 @@ class Randomizer:
             return
         if not self.fixed:
             for name, bounds in self.config.ranges.items():
-                drawn, nominal = self.rng.uniform(bounds[0], bounds[1], len(envs)), FACTORS[name].nominal
-                self.values[name][envs] = drawn if self.spread == 1.0 else nominal + self.spread * (drawn - nominal)
+                self.values[name][envs] = self._widened(self.rng.uniform(bounds[0], bounds[1], len(envs)), FACTORS[name].nominal)
             if self.config.com_offset_m > 0:
-                self.com_offset[envs] = self.spread * self.rng.uniform(-self.config.com_offset_m, self.config.com_offset_m, (len(envs), 3))
+                self.com_offset[envs] = self._widened(self.rng.uniform(-self.config.com_offset_m, self.config.com_offset_m, (len(envs), 3)), 0.0)
             if self.config.nominal_share > 0:
                 nominal = envs[self.rng.random(len(envs)) < self.config.nominal_share]
                 for name, factor in FACTORS.items():
                     self.values[name][nominal] = factor.nominal
                 self.com_offset[nominal] = 0.0
         self.apply(envs)
+
+    def _widened(self, drawn: np.ndarray, nominal: float) -> np.ndarray:
+        """``drawn`` moved towards ``nominal`` by the curriculum: unchanged at spread 1."""
+        return drawn if self.spread == 1.0 else nominal + self.spread * (drawn - nominal)
 
     def apply(self, envs: np.ndarray) -> None:
         if self.models is not None:

@@ -144,6 +144,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
     infos = {"robot": robot, "motion_ids": list(request.motion_ids)}
     started = last_save = time.perf_counter()
     total = task.ppo.iterations
+    steps_per_iteration = task.ppo.steps_per_env * task.ppo.envs  # policy steps, all copies together
     observations = env.get_observations()
     pending_snapshots = sorted(request.snapshot_minutes)
     saved_iteration = start_iteration - 1
@@ -157,7 +158,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
     try:
         for iteration in range(start_iteration, start_iteration + total):
             tick = time.perf_counter()
-            env.env.randomizer.widen(iteration * task.ppo.steps_per_env * task.ppo.envs)
+            env.env.randomizer.widen(iteration * steps_per_iteration)
             with torch.inference_mode():
                 for _ in range(task.ppo.steps_per_env):
                     actions = runner.alg.act(observations)
@@ -170,7 +171,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
             done = iteration - start_iteration + 1
             line = {
                 "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
-                "env_steps": (iteration + 1) * task.ppo.steps_per_env * task.ppo.envs, "elapsed_s": time.perf_counter() - started,
+                "env_steps": (iteration + 1) * steps_per_iteration, "elapsed_s": time.perf_counter() - started,
                 **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
                 **({"randomization/spread": env.env.randomizer.spread} if task.randomization.curriculum_steps else {}),
             }
