@@ -19,17 +19,19 @@ frame:
   base_ang_vel: [34, 37]
   joint_vel: [37, 49]
 quaternion_order: xyzw
-# Data order FL, FR, RL, RR x (hip, thigh, calf), absolute angles. Toe positions and velocities are not stored.
+# Data order FR, FL, RR, RL x (hip, thigh, calf): PyBullet's, which AMP for hardware's own loader reorders on load
+# (rsl_rl/datasets/motion_loader.py, reorder_from_pybullet_to_isaac); absolute Unitree-convention angles, joint
+# velocities in the same order. Toe positions and velocities are not stored.
 joints:
-  - {name: FL_hip_joint, canonical: FL_HAA}
-  - {name: FL_thigh_joint, canonical: FL_HFE}
-  - {name: FL_calf_joint, canonical: FL_KFE}
   - {name: FR_hip_joint, canonical: FR_HAA}
   - {name: FR_thigh_joint, canonical: FR_HFE}
   - {name: FR_calf_joint, canonical: FR_KFE}
-  - {name: RL_hip_joint, canonical: HL_HAA}
-  - {name: RL_thigh_joint, canonical: HL_HFE}
-  - {name: RL_calf_joint, canonical: HL_KFE}
+  - {name: FL_hip_joint, canonical: FL_HAA}
+  - {name: FL_thigh_joint, canonical: FL_HFE}
+  - {name: FL_calf_joint, canonical: FL_KFE}
   - {name: RR_hip_joint, canonical: HR_HAA}
   - {name: RR_thigh_joint, canonical: HR_HFE}
   - {name: RR_calf_joint, canonical: HR_KFE}
+  - {name: RL_hip_joint, canonical: HL_HAA}
+  - {name: RL_thigh_joint, canonical: HL_HFE}
+  - {name: RL_calf_joint, canonical: HL_KFE}
