@@ -1,4 +1,5 @@
-# Dataset card: AMP for hardware's retargeted dog motion-capture clips on Unitree A1. Keys: docs/datasets.md.
+# Dataset card: AMP for hardware's retargeted dog motion-capture clips on Unitree A1, the mocap_motions_a1 folder
+# (FrameDuration 0.01677 s; the older mocap_motions folder is the amp_for_hardware card). Keys: docs/datasets.md.
 # Data: CC BY-NC 4.0 (AI4Animation mocap): read from ../shared/data, never copy into this repository.
 name: amp_for_hardware_a1
 title: AMP for hardware, Unitree A1 clips (retargeted AI4Animation dog motion capture)

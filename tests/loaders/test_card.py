@@ -50,5 +50,5 @@ def test_broken_card_errors_name_file_and_key(tmp_path, edit, message):
 
 
 def test_unknown_card_lists_the_known_ones():
-    with pytest.raises(Exception, match="shipped dataset cards: amp_for_hardware_a1, motion_imitation_laikago, utokyo_saytap"):
+    with pytest.raises(Exception, match="shipped dataset cards: amp_for_hardware, amp_for_hardware_a1, motion_imitation_laikago, utokyo_saytap"):
         load_card("nope")

@@ -46,7 +46,7 @@ def test_laikago_joint_conversion_matches_the_card(store):
 def test_amp_a1_clips_keep_velocities_in_the_base_frame(store):
     clip = shared_path("amp_for_hardware", "mocap_motions_a1", "trot0.txt")
     frames = np.array(json.loads(clip.read_text())["Frames"])
-    motion = store.load(ingest(str(clip), store).added[0])
+    motion = store.load(ingest(str(clip), store, dataset="amp_for_hardware_a1").added[0])
     assert motion.robot == "a1" and motion.num_frames == len(frames)
     wxyz = frames[:, [6, 3, 4, 5]]
     np.testing.assert_allclose(motion.field("base_quat"), wxyz / np.linalg.norm(wxyz, axis=1, keepdims=True))
@@ -57,30 +57,36 @@ def test_amp_a1_clips_store_their_legs_in_pybullet_order(store):
     """FR, FL, RR, RL, as AMP for hardware's loader reads them: its left legs are the data's second and fourth."""
     clip = shared_path("amp_for_hardware", "mocap_motions_a1", "trot0.txt")
     frames = np.array(json.loads(clip.read_text())["Frames"])
-    motion = store.load(ingest(str(clip), store).added[0])
+    motion = store.load(ingest(str(clip), store, dataset="amp_for_hardware_a1").added[0])
     for leg, column in (("FR", 7), ("FL", 10), ("HR", 13), ("HL", 16)):
         for offset, role in enumerate(("HAA", "HFE", "KFE")):
             np.testing.assert_allclose(motion.frames[f"joint_pos_{leg}_{role}"], frames[:, column + offset])
             np.testing.assert_allclose(motion.frames[f"joint_vel_{leg}_{role}"], frames[:, column + 30 + offset])
 
 
-def test_amp_a1_feet_splay_outwards_on_every_clip(store):
-    """Read in the right leg order, every clip's feet stand outside its hips on average (abduction outwards: > 0 on
-    the left legs, < 0 on the right); read left for right, they would cross under the body."""
-    ingest(str(shared_path("amp_for_hardware", "mocap_motions_a1")), store)
+AMP_FOLDERS = [("mocap_motions_a1", "amp_for_hardware_a1"), ("mocap_motions", "amp_for_hardware")]  # folder, its card
+
+
+@pytest.mark.parametrize("folder, card", AMP_FOLDERS)
+def test_amp_a1_feet_splay_outwards_on_every_clip(store, folder, card):
+    """Read in the folder's leg order, every clip's feet stand outside its hips on average (abduction outwards: > 0
+    on the left legs, < 0 on the right); read left for right, they would cross under the body."""
+    ingest(str(shared_path("amp_for_hardware", folder)), store, dataset=card)
     for motion_id in store.catalog()["motion_id"]:
         joints = store.load(motion_id).frames
         means = {leg: joints[f"joint_pos_{leg}_HAA"].mean() for leg in ("FL", "FR", "HL", "HR")}
         assert means["FL"] > means["FR"] and means["HL"] > means["HR"], (motion_id, means)
 
 
-def test_amp_a1_trot_replays_forward_on_the_a1(store):
+@pytest.mark.parametrize("folder, card, clip", [(*AMP_FOLDERS[0], "trot0.txt"), (*AMP_FOLDERS[1], "trot1.txt")])
+def test_amp_a1_trots_replay_forwards_on_the_a1(store, folder, card, clip):
     """The replay on the source robot moves like the record: standing, forwards, its speed following the recorded
-    one (read with left and right swapped, the replay fell and stood still: 0.00 m/s, correlation -0.46)."""
-    motion_id = ingest(str(shared_path("amp_for_hardware", "mocap_motions_a1", "trot0.txt")), store).added[0]
+    one (read left for right, the first fell and stood still, 0.00 m/s, correlation -0.46; the second made +0.30 m/s
+    at correlation 0.16)."""
+    motion_id = ingest(str(shared_path("amp_for_hardware", folder, clip)), store, dataset=card).added[0]
     replay = source_replay(store, processed_motion(store, motion_id).motion_id)
     assert "fell" not in replay["flags"]
-    assert replay["simulated_forward_mps"] > 0.3 and replay["forward_correlation"] > 0.3, replay
+    assert replay["simulated_forward_mps"] > 0.4 and replay["forward_correlation"] > 0.3, replay
 
 
 def _clip(tmp_path, edit):

@@ -1,0 +1,38 @@
+# Dataset card: AMP for hardware's first Unitree A1 clips, the mocap_motions folder (FrameDuration 0.021 s; the later
+# mocap_motions_a1 folder is the amp_for_hardware_a1 card). Keys: docs/datasets.md.
+# Data: CC BY-NC 4.0 (AI4Animation mocap): read from ../shared/data, never copy into this repository.
+name: amp_for_hardware
+title: AMP for hardware, Unitree A1 clips of its first release (retargeted AI4Animation dog motion capture)
+id_prefix: amp
+robot: a1
+licence: CC-BY-NC-4.0
+attribution: >-
+  Escontrela, Peng, Yu, Zhang, Iscen, Goldberg, Abbeel, "Adversarial Motion Priors Make Good Substitutes for Complex
+  Reward Functions" (IROS 2022), Alescontrela/AMP_for_hardware (code BSD-3); motion capture from AI4Animation, CC BY-NC 4.0.
+homepage: https://github.com/Alescontrela/AMP_for_hardware
+formats: [deepmimic]
+frame_width: 61
+frame:
+  base_pos: [0, 3]
+  base_quat: [3, 7]
+  joint_pos: [7, 19]
+  base_lin_vel: [31, 34]
+  base_ang_vel: [34, 37]
+  joint_vel: [37, 49]
+quaternion_order: xyzw
+# Data order FL, FR, RL, RR x (hip, thigh, calf), unlike the later folder's: read so, every clip's feet stand outside
+# its hips and its replay moves as recorded (docs/datasets.md); absolute Unitree-convention angles, joint velocities
+# in the same order. Toe positions and velocities are not stored.
+joints:
+  - {name: FL_hip_joint, canonical: FL_HAA}
+  - {name: FL_thigh_joint, canonical: FL_HFE}
+  - {name: FL_calf_joint, canonical: FL_KFE}
+  - {name: FR_hip_joint, canonical: FR_HAA}
+  - {name: FR_thigh_joint, canonical: FR_HFE}
+  - {name: FR_calf_joint, canonical: FR_KFE}
+  - {name: RL_hip_joint, canonical: HL_HAA}
+  - {name: RL_thigh_joint, canonical: HL_HFE}
+  - {name: RL_calf_joint, canonical: HL_KFE}
+  - {name: RR_hip_joint, canonical: HR_HAA}
+  - {name: RR_thigh_joint, canonical: HR_HFE}
+  - {name: RR_calf_joint, canonical: HR_KFE}
