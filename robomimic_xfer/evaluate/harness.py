@@ -112,12 +112,13 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
             raise XferError(f"a simulation backend ({simulation.backend}) chooses how {DEFAULT_ENGINE} runs; engine {engine} has none")
         task = simulation.applied_to(task)
     sim = load_sim_model(robot)
-    reference = load_reference(store, robot, motion_id)
+    reference = load_reference(store, robot, motion_id, task.control.policy_hz)
     pca_file = None if run_dir is None else RunDir(run_dir).pca_path
     if pca_file is not None and pca_file.is_file():
         pca, pca_source = MotionPCA.from_dict(json.loads(pca_file.read_text())), "run"
     else:
-        pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints), "store"
+        pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints,
+                                        task.control.policy_hz), "store"
     rollouts = record(sim, reference, task, protocol, policy)
     if rollouts_out is not None:
         export_rollouts(rollouts, store.load(motion_id), protocol, rollouts_out)

@@ -4,7 +4,8 @@ The copies track a ``MotionLibrary`` (one motion for a specialist, several for a
 motion, drawn by the task's motion sampler (``motion_sampling.py``), from its settled first pose or, with reference
 state initialisation, from a random frame.
 
-Every policy step (1 / fps, 20 ms at 50 Hz) the action sets PD targets (eq. 1): reference angles plus
+Every policy step (1 / ``control.policy_hz``, 20 ms at 50 Hz: references recorded at another rate are resampled to
+it, ``reference.resampled``) the action sets PD targets (eq. 1): reference angles plus
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
 under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of

@@ -40,7 +40,7 @@ class MotionLibrary:
         widths = sorted({ref.joint_pos.shape[1] for ref in refs})
         if len(rates) > 1 or len(widths) > 1:
             raise XferError(f"the motions {', '.join(ref.motion_id for ref in refs)} differ in frame rate ({rates}) "
-                            f"or joints ({widths}); one library needs one of each")
+                            f"or joints ({widths}); one library needs one of each (resample them to one rate: reference.resampled)")
         longest = max(ref.frames for ref in refs)
 
         def padded(array: np.ndarray) -> np.ndarray:

@@ -50,23 +50,66 @@ def reference_from_motion(motion: Motion, canonical_joints: list[str]) -> Refere
     )
 
 
-def load_reference(store: MotionStore, robot: str, motion_id: str) -> Reference:
-    """The reference of ``motion_id``, which must be retargeted for ``robot`` (a name or robot YAML path)."""
+def load_reference(store: MotionStore, robot: str, motion_id: str, fps: float | None = None) -> Reference:
+    """The reference of ``motion_id``, which must be retargeted for ``robot`` (a name or robot YAML path), at ``fps``
+    (``resampled``; None: the motion's own rate)."""
     from ..robots import load_morphology
 
     motion = store.load(motion_id)
     target = load_morphology(robot)
     if motion.stage != "retargeted" or motion.robot != target.robot:
         raise XferError(f"motion {motion_id} is {motion.stage} for {motion.robot}; expected a motion retargeted for {target.robot}")
-    return reference_from_motion(motion, target.canonical_joints)
+    reference = reference_from_motion(motion, target.canonical_joints)
+    return reference if fps is None else resampled(reference, fps)
 
 
-def reference_pca(store: MotionStore, robot: str, window: int, components: int, canonical_joints: list[str]) -> MotionPCA:
-    """The motion PCA of every retargeted reference of ``robot`` in the store (the PCA reward's and metric's)."""
+def resampled(reference: Reference, fps: float) -> Reference:
+    """``reference`` at ``fps`` frames a second over the same time span (itself when it has that rate): angles,
+    positions and velocities interpolated linearly, the base quaternion by slerp, foot contacts from the nearest
+    frame. The environment plays every reference at its task's policy rate (``control.policy_hz``)."""
+    if np.isclose(fps, reference.fps, rtol=0, atol=1e-9):
+        return reference
+    source = np.arange(reference.frames) / reference.fps
+    times = np.arange(int(np.floor(source[-1] * fps + 1e-9)) + 1) / fps
+    position = np.clip(times * reference.fps, 0, reference.frames - 1)
+    low = np.minimum(np.floor(position).astype(int), reference.frames - 1)
+    high = np.minimum(low + 1, reference.frames - 1)
+    blend = (position - low)[:, None]
+
+    def linear(array: np.ndarray) -> np.ndarray:
+        return (1 - blend) * array[low] + blend * array[high]
+
+    return Reference(
+        motion_id=reference.motion_id, fps=float(fps), joint_pos=linear(reference.joint_pos),
+        joint_vel=linear(reference.joint_vel), base_pos=linear(reference.base_pos),
+        base_quat=_slerp(reference.base_quat[low], reference.base_quat[high], blend),
+        base_lin_vel=linear(reference.base_lin_vel), base_ang_vel=linear(reference.base_ang_vel),
+        contacts=reference.contacts[np.rint(position).astype(int)],
+    )
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, blend: np.ndarray) -> np.ndarray:
+    """Row-wise spherical interpolation of unit (w, x, y, z) quaternions, the shorter way round."""
+    dot = np.sum(a * b, axis=1, keepdims=True)
+    b = np.where(dot < 0, -b, b)
+    angle = np.arccos(np.clip(np.abs(dot), -1.0, 1.0))
+    small = angle < 1e-6
+    sin = np.where(small, 1.0, np.sin(angle))
+    wa = np.where(small, 1 - blend, np.sin((1 - blend) * angle) / sin)
+    wb = np.where(small, blend, np.sin(blend * angle) / sin)
+    out = wa * a + wb * b
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
+def reference_pca(store: MotionStore, robot: str, window: int, components: int, canonical_joints: list[str],
+                  fps: float | None = None) -> MotionPCA:
+    """The motion PCA of every retargeted reference of ``robot`` in the store, each at ``fps`` (None: its own
+    rate; the PCA reward's and metric's)."""
     rows = store.catalog(stage="retargeted", robot=robot)
     trajectories = []
     for motion_id in rows["motion_id"]:
         ref = reference_from_motion(store.load(motion_id), canonical_joints)
+        ref = ref if fps is None else resampled(ref, fps)
         trajectories.append(motion_features(ref.base_quat, ref.joint_pos, ref.base_lin_vel, ref.base_ang_vel))
     try:
         return fit_motion_pca(trajectories, window, components)

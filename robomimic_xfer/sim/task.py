@@ -28,6 +28,7 @@ SIGMA_TERMS = ("orientation", "joints", "action_difference")  # the terms with a
 # rsl-rl-lib's ``resolve_nn_activation`` names
 ACTIVATIONS = ("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish", "identity")
 MAX_HOLD_S = 60.0
+MAX_POLICY_HZ = 1000.0  # one policy step per physics step at 1 kHz
 MAX_LAYER_WIDTH = 4096
 MAX_EXTENDS_DEPTH = 8
 
@@ -36,6 +37,7 @@ class Control(StrictModel):
     action_scale: float = Field(gt=0, le=math.pi)  # rad: angle correction = action_scale * tanh(action)
     velocity_scale: float = Field(ge=0)  # rad/s: velocity correction (eq. 1); 0 leaves velocities uncorrected
     hold_s: float = Field(ge=0, le=MAX_HOLD_S)  # s standing in the reference's first pose before an episode starts
+    policy_hz: float = Field(default=50.0, gt=0, le=MAX_POLICY_HZ)  # the policy's rate: every reference is resampled to it
 
 
 class Observation(StrictModel):

@@ -99,10 +99,12 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
 
     task = request.task
     sim = load_sim_model(request.robot)
-    library = MotionLibrary.of([load_reference(store, request.robot, motion_id) for motion_id in request.motion_ids])
+    rate = task.control.policy_hz
+    library = MotionLibrary.of([load_reference(store, request.robot, motion_id, rate) for motion_id in request.motion_ids])
     run = RunDir(request.run_dir)
     resume, saved = _resume_point(request, sim.morphology.robot)
-    pca = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints) if task.pca.enabled else None
+    pca = (reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints, rate)
+           if task.pca.enabled else None)
     device = torch_device(task)
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower

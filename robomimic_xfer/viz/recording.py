@@ -21,7 +21,7 @@ from ..retarget.kinematics import LegKinematics, feet_in_world
 from ..motion import slugify
 from ..robots import load_morphology, load_sim_model
 from ..run_dir import RunDir
-from ..sim.reference import Reference, reference_from_motion
+from ..sim.reference import Reference, reference_from_motion, resampled
 from ..sim.task import load_task
 from ..atomic import atomic_path
 from ..store import MotionStore
@@ -81,10 +81,10 @@ def _record(path: Path, store: MotionStore, motion_id: str, robot: str, lanes: l
     source_motion = store.load(target_motion.provenance.parent_id)
     target = load_morphology(robot)
     source = load_morphology(source_motion.robot)
-    reference = reference_from_motion(target_motion, target.canonical_joints)
     recorded = reference_from_motion(source_motion, source.canonical_joints)
     protocol = load_protocol(seeds=[0], gain_scales=[1.0], joint_noise_rad=0.0)
     open_loop_task = next((lane.subject.task for lane in lanes if lane.subject), None) or load_task()
+    reference = resampled(reference_from_motion(target_motion, target.canonical_joints), open_loop_task.control.policy_hz)  # as played
 
     def play(subject: RunSubject | None):
         if subject is None:
