@@ -69,10 +69,10 @@ def resampled(reference: Reference, fps: float) -> Reference:
     frame. The environment plays every reference at its task's policy rate (``control.policy_hz``)."""
     if np.isclose(fps, reference.fps, rtol=0, atol=1e-9):
         return reference
-    source = np.arange(reference.frames) / reference.fps
-    times = np.arange(int(np.floor(source[-1] * fps + 1e-9)) + 1) / fps
-    position = np.clip(times * reference.fps, 0, reference.frames - 1)
-    low = np.minimum(np.floor(position).astype(int), reference.frames - 1)
+    span = (reference.frames - 1) / reference.fps  # s
+    times = np.arange(int(np.floor(span * fps + 1e-9)) + 1) / fps
+    position = np.clip(times * reference.fps, 0, reference.frames - 1)  # in source frames
+    low = np.floor(position).astype(int)
     high = np.minimum(low + 1, reference.frames - 1)
     blend = (position - low)[:, None]
 
@@ -92,7 +92,7 @@ def _slerp(a: np.ndarray, b: np.ndarray, blend: np.ndarray) -> np.ndarray:
     """Row-wise spherical interpolation of unit (w, x, y, z) quaternions, the shorter way round."""
     dot = np.sum(a * b, axis=1, keepdims=True)
     b = np.where(dot < 0, -b, b)
-    angle = np.arccos(np.clip(np.abs(dot), -1.0, 1.0))
+    angle = np.arccos(np.clip(np.abs(dot), 0.0, 1.0))
     small = angle < 1e-6
     sin = np.where(small, 1.0, np.sin(angle))
     wa = np.where(small, 1 - blend, np.sin((1 - blend) * angle) / sin)
