@@ -13,6 +13,7 @@ from .. import __version__
 from ..evaluate.metrics import METRIC_BY_KEY, Metric
 from ..evaluate.report import format_value
 from ..evaluate.result import EvalResult
+from ..robots.mjcf import MODEL_PHYSICS_HZ
 from ..retarget.quality import MISMATCH_FLAGS
 from ..atomic import write_text_atomic
 from .suite import BUDGET_PER, TRAIN_ON, LoadedSuite, cells
@@ -99,7 +100,7 @@ def _cell_entry(result: EvalResult) -> dict:
         "pca": cell.method["pca"], "train_on": cell.method.get("train_on", "motion"),
         "budget_per": cell.method.get("budget_per", "run"), "seed": cell.seed, "metrics": result.metrics,
         "training": None if result.training is None else result.training.model_dump(), "replay": result.replay,
-        "worse_than_open_loop": result.worse_than_open_loop,
+        "worse_than_open_loop": result.worse_than_open_loop, "physics_hz": result.physics_hz,
         **({} if result.robustness is None else {"robustness_score": result.robustness.score, "robustness": result.robustness.model_dump()}),
         **({} if result.sim2sim is None else {"sim2sim": result.sim2sim}),
     }
@@ -126,6 +127,7 @@ def render_markdown(document: dict) -> str:
         f"scales {protocol['gain_scales']}, starting joints perturbed by {protocol['joint_noise_rad']} rad), terminations off. "
         "Metrics are defined in docs/metrics.md; the best value of each column is in bold.",
     ]
+    lines += _physics_note(document["cells"])
     lines += _robustness_notes(protocol, document["cells"])
     lines += _training_scope_notes(document["cells"])
     machines = sorted({_machine(entry["training"]) for entry in document["cells"] if entry["training"]})
@@ -154,6 +156,16 @@ def _training_scope_notes(entries: list[dict]) -> list[str]:
     """One line per method whose policies train on more than the motion they are evaluated on (``TRAIN_ON``)."""
     scopes = dict.fromkeys((entry["method"], entry.get("train_on", "motion"), entry.get("budget_per", "run")) for entry in entries)
     return [f"Rows `{method}`: {TRAIN_ON[scope]}, on {BUDGET_PER[per]}." for method, scope, per in scopes if scope != "motion"]
+
+
+def _physics_note(entries: list[dict]) -> list[str]:
+    """The physics rates the trained cells trained at (``control.physics_hz``) and the one every cell is evaluated at."""
+    def rates(values) -> str:  # cells written before the key trained and were evaluated at the models' 1 kHz
+        return " / ".join(f"{value:g}" for value in sorted(set(values)))
+
+    trained = [entry["training"].get("physics_hz", MODEL_PHYSICS_HZ) for entry in entries if entry["training"]]
+    evaluated = rates(entry.get("physics_hz", MODEL_PHYSICS_HZ) for entry in entries)
+    return [f"Physics: {f'trained at {rates(trained)} Hz (`control.physics_hz`), ' if trained else ''}evaluated at {evaluated} Hz."]
 
 
 def _robustness_notes(protocol: dict, entries: list[dict]) -> list[str]:

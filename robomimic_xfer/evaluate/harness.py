@@ -16,6 +16,7 @@ from pathlib import Path
 from .. import __version__
 from ..errors import XferError
 from ..robots import load_sim_model
+from ..robots.mjcf import MODEL_PHYSICS_HZ
 from ..run_dir import RunDir
 from ..sim.backends import Simulation
 from ..sim.pca import MotionPCA
@@ -81,7 +82,7 @@ def run_subject(run_dir: Path, policy_format: str = "torchscript", motion_id: st
 
 
 def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
-    """Wall-clock training time (all sessions of a resumed run), iterations, environment steps, machine."""
+    """Wall-clock training time (all sessions of a resumed run), iterations, environment steps, machine, physics rate."""
     run = RunDir(run_dir)
     lines = run.metrics()
     if not lines:
@@ -92,6 +93,7 @@ def training_summary(run_dir: Path, config: dict) -> TrainingSummary:
         env_steps=int(lines[-1]["env_steps"]),
         machine=config.get("machine", {}),
         motion_ids=config.get("motion_ids", []),
+        physics_hz=config.get("task", {}).get("control", {}).get("physics_hz", MODEL_PHYSICS_HZ),  # runs before the key: 1 kHz
     )
 
 

@@ -1,6 +1,7 @@
 """Play a reference under the evaluation protocol and record every rollout: the arrays the metrics read.
 
-One ``ImitationEnv`` per gain scale, one copy per seed, terminations, reference state initialisation and the
+One ``ImitationEnv`` per gain scale, one copy per seed, physics at the models' own 1 kHz (``MODEL_PHYSICS_HZ``,
+whatever rate the policy trained at, so every result is comparable), terminations, reference state initialisation and the
 task's randomisation off, so every rollout plays the whole reference from the settled first pose on the nominal
 model. A robustness sweep (``record_sweep``) plays one copy per (factor value, seed), each with that one factor
 fixed. ``policy`` maps actor observations to actions; None is the open-loop baseline (zero correction: the PD tracks
@@ -14,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..robots.mjcf import SimModel
+from ..robots.mjcf import MODEL_PHYSICS_HZ, SimModel
 from ..sim.env import ImitationEnv
 from ..sim.randomization import Randomization, nominal_factors
 from ..sim.reference import Reference
@@ -50,13 +51,15 @@ class Rollouts:
         return self.joint_pos.shape[1]
 
 
-def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
-    """Every (gain scale, seed) rollout of ``policy`` on ``reference``, in that order."""
-    quiet = evaluation_task(task, protocol)
+def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None,
+                    physics_hz: float = MODEL_PHYSICS_HZ) -> Rollouts:
+    """Every (gain scale, seed) rollout of ``policy`` on ``reference``, in that order. ``physics_hz``: the evaluation's
+    physics rate (the models' own; another rate is for measuring what a coarser model changes, never for results)."""
+    quiet = evaluation_task(task, protocol, physics_hz)
     groups = [_record_group(sim.with_gain_scale(scale), reference, quiet, protocol, protocol.seeds, policy) for scale in protocol.gain_scales]
     fields = {key: np.concatenate([group[key] for group in groups]) for key in groups[0] if key != "rewards"}
     rewards = {key: np.concatenate([group["rewards"][key] for group in groups]) for key in groups[0]["rewards"]}
-    return Rollouts(fps=reference.fps, physics_dt=float(sim.model.opt.timestep), rewards=rewards, **fields)
+    return Rollouts(fps=reference.fps, physics_dt=1.0 / physics_hz, rewards=rewards, **fields)
 
 
 def record_sweep(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
@@ -69,12 +72,14 @@ def record_sweep(sim: SimModel, reference: Reference, task: TaskConfig, protocol
         factors[name][index * len(protocol.seeds) : (index + 1) * len(protocol.seeds)] = value
     group = _record_group(sim, reference, evaluation_task(task, protocol), protocol, seeds, policy, factors)
     rewards = group.pop("rewards")
-    return Rollouts(fps=reference.fps, physics_dt=float(sim.model.opt.timestep), rewards=rewards, **group)
+    return Rollouts(fps=reference.fps, physics_dt=1.0 / MODEL_PHYSICS_HZ, rewards=rewards, **group)
 
 
-def evaluation_task(task: TaskConfig, protocol: EvalProtocol) -> TaskConfig:
-    """``task`` as evaluation plays it: no terminations, no reference state initialisation, no randomisation."""
+def evaluation_task(task: TaskConfig, protocol: EvalProtocol, physics_hz: float = MODEL_PHYSICS_HZ) -> TaskConfig:
+    """``task`` as evaluation plays it: physics at the models' own 1 kHz whatever rate the policy trained at, no
+    terminations, no reference state initialisation, no randomisation."""
     return task.model_copy(update={
+        "control": task.control.model_copy(update={"physics_hz": physics_hz}),
         "terminations": task.terminations.off(),
         "reference_state_init": False,
         "randomization": Randomization(),

@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 
 from ..atomic import write_text_atomic
 from ..errors import XferError
+from ..robots.mjcf import MODEL_PHYSICS_HZ
 from ..sim.task import TaskConfig
 from .engines import DEFAULT_ENGINE
 from .protocol import DEFAULT_PROTOCOL_NAME, EvalProtocol, shipped_protocols
@@ -46,6 +47,7 @@ class TrainingSummary(Record):
     env_steps: int
     machine: dict
     motion_ids: list[str] = []  # the motions the policy trained on (the evaluated one may be among them or not)
+    physics_hz: float = MODEL_PHYSICS_HZ  # the physics rate it trained at (``control.physics_hz``; runs before the key: 1 kHz)
 
 
 class CellRecord(Record):
@@ -94,6 +96,7 @@ class EvalResult(Record):
     worse_than_open_loop: list[str] | None = None  # the tracking metrics on which the policy is worse than that
     robustness: Robustness | None = None  # the protocol's sweep, when it has one (``robustness.py``)
     engine: str = "mujoco"  # the simulator that played the rollouts (``engines.py``)
+    physics_hz: float = MODEL_PHYSICS_HZ  # the physics rate it was evaluated at: always the models' own 1 kHz
     sim2sim: dict[str, dict[str, float | int | None]] | None = None  # a bench cell's metrics in other engines (nominal protocol)
     replay: dict | None = None
     cell: CellRecord | None = None

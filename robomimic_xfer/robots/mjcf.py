@@ -33,7 +33,8 @@ from .morphology import Morphology, load_morphology
 from .mujoco_log import route_mujoco_warnings
 from .urdf import UrdfSource
 
-TIMESTEP = 0.001
+MODEL_PHYSICS_HZ = 1000.0  # every model's own physics rate: the one evaluation plays at, whatever training used
+TIMESTEP = 1.0 / MODEL_PHYSICS_HZ
 MESH_FORMATS = (".stl", ".obj", ".msh")
 MIN_EIGENVALUE = 1e-6  # kg m^2, for inertias that are not positive definite
 FOOT_SHANK_FRACTION = 0.25  # a lower-leg contact this fraction of the shank from the foot frame is a foot contact
@@ -74,6 +75,14 @@ class SimModel:
         model.actuator_gainprm[self.actuator_index, 0] *= scale / self.gain_scale
         model.actuator_biasprm[self.actuator_index, 1:3] *= scale / self.gain_scale
         return replace(self, model=model, gain_scale=scale)
+
+    def with_physics_hz(self, hz: float) -> "SimModel":
+        """This model stepped ``hz`` times a second (itself when it already is): a copy with that timestep."""
+        if abs(1.0 / hz - self.model.opt.timestep) < 1e-12:
+            return self
+        model = copy.deepcopy(self.model)
+        model.opt.timestep = 1.0 / hz
+        return replace(self, model=model)
 
     def pd_ctrl(self, q_target: np.ndarray, qdot_target: np.ndarray | None = None) -> np.ndarray:
         """Actuator controls (MuJoCo order) that make the PD track ``q_target``, ``qdot_target`` (canonical order)."""

@@ -6,8 +6,8 @@ state initialisation, from a random frame.
 
 Every policy step (1 / ``control.policy_hz``, 20 ms at 50 Hz: references recorded at another rate are resampled to
 it, ``reference.resampled``) the action sets PD targets (eq. 1): reference angles plus
-``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs 20 steps at 1 kHz
-under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
+``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs
+``control.physics_hz / control.policy_hz`` steps (10 at the shipped tasks' 500 Hz; evaluation: 20 at 1 kHz) under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
 the next ``observation.reference_frames`` reference frames, then the actor's memory of its last
 ``observation.history_steps`` steps (``history.py``). The critic also sees base height, base velocities, foot
@@ -68,8 +68,10 @@ class ImitationEnv:
                  pca: MotionPCA | None = None, factors: dict[str, np.ndarray] | None = None):
         """``factors``: randomisation factors (``randomization.FACTORS``) fixed per copy for every episode, as an
         evaluation sweep uses them; None draws them from the task's ``randomization`` ranges each episode.
+        Physics steps at the task's ``control.physics_hz`` (the model's own 1 kHz by default).
         The copies step on the task's simulation ``backend`` and ``device`` (``backends.BACKENDS``)."""
         self.library = references if isinstance(references, MotionLibrary) else MotionLibrary.of(references)
+        sim = sim.with_physics_hz(task.control.physics_hz)
         self.sim, self.task, self.num_envs = sim, task, envs
         self.dof = sim.morphology.dof
         self.num_actions = self.dof * (2 if task.control.velocity_scale > 0 else 1)

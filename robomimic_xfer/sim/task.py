@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 
+from ..robots.mjcf import MODEL_PHYSICS_HZ
 from ..yaml_config import (ConfigError, StrictModel, describe_validation_error, merged, read_yaml_mapping, shipped_names,
                            shipped_or_path, validate_yaml_content)
 from .backends import BACKENDS, DEFAULT_BACKEND
@@ -29,6 +30,7 @@ SIGMA_TERMS = ("orientation", "joints", "action_difference")  # the terms with a
 ACTIVATIONS = ("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish", "identity")
 MAX_HOLD_S = 60.0
 MAX_POLICY_HZ = 1000.0  # one policy step per physics step at 1 kHz
+MAX_PHYSICS_HZ = 10000.0
 MAX_LAYER_WIDTH = 4096
 MAX_EXTENDS_DEPTH = 8
 
@@ -38,7 +40,16 @@ class Control(StrictModel):
     velocity_scale: float = Field(ge=0)  # rad/s: velocity correction (eq. 1); 0 leaves velocities uncorrected
     hold_s: float = Field(ge=0, le=MAX_HOLD_S)  # s standing in the reference's first pose before an episode starts
     policy_hz: float = Field(default=50.0, gt=0, le=MAX_POLICY_HZ)  # the policy's rate: every reference is resampled to it
+    physics_hz: float = Field(default=MODEL_PHYSICS_HZ, gt=0, le=MAX_PHYSICS_HZ)  # training's physics rate (evaluation: 1 kHz)
 
+    @model_validator(mode="after")
+    def _whole_physics_steps(self) -> "Control":
+        for name, rate in (("physics_hz", self.physics_hz), ("the evaluation's physics rate", MODEL_PHYSICS_HZ)):
+            steps = rate / self.policy_hz
+            if steps < 1 or abs(steps - round(steps)) > 1e-9:
+                raise ValueError(f"{name} {rate:g} must be a whole multiple of policy_hz {self.policy_hz:g}, so each "
+                                 "policy step is a whole number of physics steps in training and in evaluation")
+        return self
 
 class Observation(StrictModel):
     reference_frames: int = Field(default=0, ge=0)  # upcoming reference frames (joint targets, contacts) the actor sees
