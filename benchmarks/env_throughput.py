@@ -1,7 +1,7 @@
 """Imitation-environment throughput against raw MuJoCo stepping of the same model and contacts, side by side.
 
 For 1 and 2 threads: raw physics steps/s (1 thread: a plain ``mj_step`` loop; 2 threads: ``mujoco.rollout`` of the
-same copies, nothing else), and the environment's policy steps/s times its 20 physics substeps (rollout, torque
+same copies, nothing else), and the environment's policy steps/s times its physics substeps (20 at 1 kHz) (rollout, torque
 and contact read-back, rewards, observations, resets). Raw physics holds the first reference frame's targets (the
 copies stand), while the environment's copies track the motion (more contacts, more solver work), so the last
 column also gives the share of the environment's time inside its own physics calls: 1 minus what the environment
@@ -13,8 +13,10 @@ pushes, observation noise), side by side in the same run.
 environment's policy steps/s on the device against the C environment's on 2 threads with the same N copies, side by
 side in the same run (and Warp's raw physics: ``mjw.step`` of the same worlds alone).
 
+``--physics-hz HZ`` steps every task's physics at that rate (``control.physics_hz``) instead of its own.
+
 Usage: ``python benchmarks/env_throughput.py [--robot solo8] [--envs 32] [--steps 100] [--tasks faithful]
-[--backend mujoco|warp] [--device DEVICE]``
+[--physics-hz HZ] [--backend mujoco|warp] [--device DEVICE]``
 """
 
 from __future__ import annotations
@@ -36,8 +38,12 @@ from robomimic_xfer.sim.backends import BACKENDS, check_backend
 from robomimic_xfer.sim.batch import BatchSim
 from robomimic_xfer.sim.env import ImitationEnv
 from robomimic_xfer.sim.reference import load_reference
-from robomimic_xfer.sim.task import load_task
+from robomimic_xfer.sim.task import load_task, with_overrides
 from robomimic_xfer.store import MotionStore
+
+
+def at_physics_rate(task, hz: float | None):
+    return task if hz is None else with_overrides(task, {"control.physics_hz": hz}, "--physics-hz")
 
 
 def raw_steps_per_second(env: ImitationEnv, threads: int, steps: int) -> float:
@@ -108,7 +114,7 @@ def compare_warp(sim, reference, args) -> None:
     print("| copies | C env policy steps/s (2 threads) | warp env policy steps/s | warp / C | warp raw physics steps/s |")
     print("|---|---|---|---|---|")
     for envs in args.envs:
-        task = load_task(args.tasks.split(",")[0]).model_copy(update={"threads": 2})
+        task = at_physics_rate(load_task(args.tasks.split(",")[0]), args.physics_hz).model_copy(update={"threads": 2})
         cpu = ImitationEnv(sim, reference, task, envs)
         cpu_rate = env_steps_per_second(cpu, args.steps)
         cpu.batch.close()
@@ -126,6 +132,7 @@ def main() -> None:
     parser.add_argument("--envs", type=int, nargs="+", default=[32], help="copies (with --backend warp: one row per value)")
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--tasks", default="faithful", help="comma list of tasks (names or YAML paths), each measured in turn")
+    parser.add_argument("--physics-hz", type=float, default=None, help="the tasks' physics rate (default: each task's own)")
     parser.add_argument("--backend", default="mujoco", choices=sorted(BACKENDS))
     parser.add_argument("--device", default=None, help="with --backend warp: the Warp device (default the first CUDA GPU)")
     args = parser.parse_args()
@@ -136,6 +143,7 @@ def main() -> None:
     (motion,) = retarget_many(store, args.robot, "mask", [raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0]])
     sim, reference = load_sim_model(args.robot), load_reference(store, args.robot, motion.motion_id)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; {args.robot}, {args.envs} copies, {args.steps} policy steps"
+          + (f", physics at {args.physics_hz:g} Hz" if args.physics_hz else "")
           + (f", warp on {device}" if device else ""))
     if args.backend == "warp":
         compare_warp(sim, reference, args)
@@ -147,7 +155,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for threads in (1, 2):
         for name in args.tasks.split(","):
-            task = load_task(name).model_copy(update={"threads": threads})
+            task = at_physics_rate(load_task(name), args.physics_hz).model_copy(update={"threads": threads})
             env = ImitationEnv(sim, reference, task, envs)
             raw_rate = raw_steps_per_second(env, threads, args.steps)
             policy_rate, share = env_rate_and_physics_share(env, args.steps)
