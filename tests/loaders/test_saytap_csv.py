@@ -15,9 +15,11 @@ from tests.conftest import EXCERPT_FILES
 
 def test_real_excerpts_ingest_with_labels_from_file_names(excerpts_dir, store):
     report = ingest(str(excerpts_dir), store)
-    assert len(report.added) == 3 and not report.bad
+    files = sorted(excerpts_dir.glob("*.csv"))  # the folder grows as excerpts are added: every one of them, each once
+    assert len(report.added) == len(files) and not report.bad
     rows = store.catalog().set_index("label")
-    assert set(rows.index) == {"trot forward slowly", "trot backward slowly", "bound forward slowly"}
+    assert set(rows.index) == {path.stem.replace("_", " ") for path in files}
+    assert {"trot forward slowly", "trot backward slowly", "bound forward slowly"} <= set(rows.index)
     assert (rows["num_frames"] == 300).all() and (rows["robot"] == "go1").all()
     motion = store.load(rows.loc["bound forward slowly", "motion_id"])
     recorded = np.loadtxt(excerpts_dir / "bound_forward_slowly.csv", delimiter=",")

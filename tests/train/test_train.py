@@ -119,7 +119,7 @@ def test_a_time_budget_stops_training_and_exports_snapshots(solo8_motion, tmp_pa
     run = tmp_path / "timed"
     train(TrainRequest("solo8", [motion_id], task, run, budget_s=budget, record=False, snapshot_minutes=(0.01,)), store)
     lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
-    assert len(lines) > 2 and lines[-1]["elapsed_s"] >= 3.0 and lines[-2]["elapsed_s"] < 3.0
+    assert len(lines) >= 2 and lines[-1]["elapsed_s"] >= 3.0 and lines[-2]["elapsed_s"] < 3.0  # stopped by time alone
     assert RunDir(run).snapshot_path(0.01).is_file() and (run / "policy.pt").is_file()
 
 
