@@ -59,7 +59,7 @@ def record_rollouts(sim: SimModel, reference: Reference, task: TaskConfig, proto
     groups = [_record_group(sim.with_gain_scale(scale), reference, quiet, protocol, protocol.seeds, policy) for scale in protocol.gain_scales]
     fields = {key: np.concatenate([group[key] for group in groups]) for key in groups[0] if key != "rewards"}
     rewards = {key: np.concatenate([group["rewards"][key] for group in groups]) for key in groups[0]["rewards"]}
-    return Rollouts(fps=reference.fps, physics_dt=1.0 / physics_hz, rewards=rewards, **fields)
+    return Rollouts(fps=reference.fps, physics_dt=1.0 / quiet.control.physics_hz, rewards=rewards, **fields)
 
 
 def record_sweep(sim: SimModel, reference: Reference, task: TaskConfig, protocol: EvalProtocol, policy: Policy | None = None) -> Rollouts:
@@ -70,9 +70,10 @@ def record_sweep(sim: SimModel, reference: Reference, task: TaskConfig, protocol
     factors = nominal_factors(len(seeds))
     for index, (name, value) in enumerate(points):
         factors[name][index * len(protocol.seeds) : (index + 1) * len(protocol.seeds)] = value
-    group = _record_group(sim, reference, evaluation_task(task, protocol), protocol, seeds, policy, factors)
+    quiet = evaluation_task(task, protocol)
+    group = _record_group(sim, reference, quiet, protocol, seeds, policy, factors)
     rewards = group.pop("rewards")
-    return Rollouts(fps=reference.fps, physics_dt=1.0 / MODEL_PHYSICS_HZ, rewards=rewards, **group)
+    return Rollouts(fps=reference.fps, physics_dt=1.0 / quiet.control.physics_hz, rewards=rewards, **group)
 
 
 def evaluation_task(task: TaskConfig, protocol: EvalProtocol, physics_hz: float = MODEL_PHYSICS_HZ) -> TaskConfig:

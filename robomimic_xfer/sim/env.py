@@ -7,7 +7,7 @@ state initialisation, from a random frame.
 Every policy step (1 / ``control.policy_hz``, 20 ms at 50 Hz: references recorded at another rate are resampled to
 it, ``reference.resampled``) the action sets PD targets (eq. 1): reference angles plus
 ``action_scale * tanh(action)`` (and velocities plus ``velocity_scale * tanh``), then physics runs
-``control.physics_hz / control.policy_hz`` steps (10 at the shipped tasks' 500 Hz; evaluation: 20 at 1 kHz) under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
+``control.physics_hz / control.policy_hz`` steps (20 at the shipped tasks' 1 kHz, which evaluation always plays at) under the robot's PD (eq. 2), in C threads or on a MuJoCo Warp device (``backends.py``). Observations (eq. 3): base quaternion, joint angles, joint velocities,
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
 the next ``observation.reference_frames`` reference frames, then the actor's memory of its last
 ``observation.history_steps`` steps (``history.py``). The critic also sees base height, base velocities, foot
