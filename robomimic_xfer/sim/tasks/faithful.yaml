@@ -2,7 +2,7 @@
 # so that a policy follows its reference better than the open-loop playback. `--task paper` is the paper's own.
 # docs/train.md documents every key.
 control:
-  action_scale: 0.5          # rad; docs/train.md, "Earlier measurements": 0.5 tracked joints best
+  action_scale: 0.5          # rad; docs/experiments.md, "Earlier measurements": 0.5 tracked joints best
   velocity_scale: 0.0        # rad/s; angles only, as Opt-Mimic
   hold_s: 2.0                # s standing in the reference's first pose before an episode
 observation:
@@ -22,7 +22,7 @@ rewards:
   joint_error: norm          # the paper's kernels: they tracked better than rms (sigma 0.15) and per_foot (docs/train.md)
   foot_contact_match: all
 terminations:
-  nonfoot_contact: true      # what removes the knee contacts (docs/train.md, "Earlier measurements")
+  nonfoot_contact: true      # what removes the knee contacts (docs/experiments.md, "Earlier measurements")
   orientation_error_rad: 0.35  # Opt-Mimic's 2.5 sigma: tracking failures end the episode
   joint_rmse_rad: 0.25
 reference_state_init: true   # episodes start at random frames, feet on the floor

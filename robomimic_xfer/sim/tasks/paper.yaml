@@ -2,7 +2,7 @@
 # ended on non-foot contact (and a 1 rad orientation error), no reference state initialisation. docs/train.md
 # documents every key.
 control:
-  action_scale: 0.5          # rad; docs/train.md, "Earlier measurements": 0.5 tracked joints best
+  action_scale: 0.5          # rad; docs/experiments.md, "Earlier measurements": 0.5 tracked joints best
   velocity_scale: 0.0        # rad/s; Opt-Mimic corrects angles only; > 0 also corrects velocities (eq. 1)
   hold_s: 2.0                # s standing in the reference's first pose before an episode
 observation:
@@ -22,7 +22,7 @@ rewards:
   joint_error: norm          # the norm over all joints (eq. 5)
   foot_contact_match: all    # 1 when all four feet match
 terminations:
-  nonfoot_contact: true      # as Opt-Mimic; docs/train.md, "Earlier measurements": this is what removes the knee contacts
+  nonfoot_contact: true      # as Opt-Mimic; docs/experiments.md, "Earlier measurements": this is what removes the knee contacts
   orientation_error_rad: 1.0
   joint_rmse_rad: null
 reference_state_init: false  # the paper turned it off
@@ -36,7 +36,7 @@ pca:
   weight: 0.2
 randomization: {}           # none: the paper trained on the nominal model
 ppo:
-  envs: 32                   # docs/train.md, "Earlier measurements": 32 copies did as well as 64 for the same wall time
+  envs: 32                   # docs/experiments.md, "Earlier measurements": 32 copies did as well as 64 for the same wall time
   steps_per_env: 24
   iterations: 100
   hidden_dims: [128, 128]

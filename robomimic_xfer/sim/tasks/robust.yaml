@@ -2,7 +2,7 @@
 # copy gets its own floor friction, payload, motor strength, PD gains and pushes, the critic sees them, and the
 # actor's proprioception is noisy, so the policy cannot rely on the nominal model. No action latency: trained under
 # 0-20 ms of it, a policy tracked the nominal model about twice as badly, for no gain in the robustness sweep, where
-# latency points hardly ever fail (docs/train.md, "One factor at a time"). docs/train.md ("Domain
+# latency points hardly ever fail (docs/experiments_randomisation.md, "One factor at a time"). docs/train.md ("Domain
 # randomisation") documents every key; `xfer eval --protocol robustness` measures what it buys.
 extends: faithful
 randomization:
