@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 LEROBOT_CHECK := $(VENV)/lerobot-check
 
-.PHONY: setup demo test bench bench-train leaderboards sample clean
+.PHONY: setup demo test browser bench bench-train leaderboards sample clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -40,7 +40,11 @@ demo: $(STAMP)
 	$(BIN)/xfer eval runs/demo-solo8 --store $(STORE)
 	$(BIN)/xfer view runs/demo-solo8 --store $(STORE)
 
-test: $(STAMP) $(LEROBOT_CHECK)/.installed
+# the real-browser test of the web viewer needs Chromium: installed where the machine allows, loudly noted where not
+browser:
+	bash tests/viz/install_chromium.sh
+
+test: $(STAMP) $(LEROBOT_CHECK)/.installed browser
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
