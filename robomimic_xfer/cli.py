@@ -455,7 +455,11 @@ def view(
             path = record_motion(motion_store, target, save or Path("runs") / "view" / f"{motion_store.row(target)['motion_id']}.rrd")
     out.print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)", highlight=False, soft_wrap=True)
     if serve_web:
-        reach = "this machine only; --bind 0.0.0.0 to serve other machines too" if bind in LOCAL_ADDRESSES else "every machine that can reach it"
+        if bind in LOCAL_ADDRESSES:
+            reach = "this machine only; --bind 0.0.0.0 to serve other machines too"
+        else:
+            reach = ("every machine that can reach it: warning, the page (port 9090) and the recording's data (port 9876) "
+                     "have no password, anyone who connects can read the recording")
         err.print(f"serving {path} on {bind} ({reach}); the viewer prints its address", highlight=False, soft_wrap=True)
         raise typer.Exit(serve(path, bind))
     if save is None and display_available() and open_viewer(path):

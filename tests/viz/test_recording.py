@@ -125,7 +125,7 @@ def test_view_cli_saves_and_says_how_to_open(solo8_motion, tmp_path, monkeypatch
     assert not (tmp_path / "raw.rrd").exists()
 
 
-@pytest.mark.parametrize(("extra", "bind", "says"), [([], "127.0.0.1", "this machine only"), (["--bind", "0.0.0.0"], "0.0.0.0", "every machine")])
+@pytest.mark.parametrize(("extra", "bind", "says"), [([], "127.0.0.1", "this machine only"), (["--bind", "0.0.0.0"], "0.0.0.0", "every machine that can reach it: warning")])
 def test_serve_web_listens_on_this_machine_unless_told(solo8_motion, tmp_path, monkeypatch, extra, bind, says):
     store, motion_id = solo8_motion
     calls = []
@@ -135,6 +135,7 @@ def test_serve_web_listens_on_this_machine_unless_told(solo8_motion, tmp_path, m
     (command,) = calls
     assert command[-4:] == ["--serve-web", "--bind", bind, str(tmp_path / "v.rrd")]
     assert f"on {bind} ({says}" in outcome.output
+    assert ("anyone who connects can read the recording" in outcome.output) == (bind == "0.0.0.0")
 
 
 def test_a_comparison_puts_each_method_in_its_lane_beside_open_loop(solo8_motion, tiny_run, tmp_path):
