@@ -7,9 +7,13 @@ e.g. ``HL_KFE``. Store columns are built from these names; a robot's own joint n
 
 from __future__ import annotations
 
+import re
+
 ROBOT_NAME_PATTERN = r"^[a-z0-9_]+$"  # a robot's name: a store folder name too, so no separators or dots
+ROBOT_NAME_RULE = "lower-case letters, digits and _"  # ROBOT_NAME_PATTERN in words, for messages
 MOTION_ID_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"  # a motion id: a file name in the store
 LEGS = ("FL", "FR", "HL", "HR")
+MIRRORED_LEGS = {"FL": "FR", "FR": "FL", "HL": "HR", "HR": "HL"}  # each leg's counterpart, left and right exchanged
 ROLES = ("HAA", "HFE", "KFE")
 CANONICAL_JOINTS = tuple(f"{leg}_{role}" for leg in LEGS for role in ROLES)
 STAGES = ("raw", "processed", "retargeted")
@@ -37,6 +41,13 @@ def field_columns(field: str, joints: tuple[str, ...] | list[str] = CANONICAL_JO
     if field == "contact":
         return [f"contact_{leg}" for leg in LEGS]
     raise KeyError(f"unknown motion field {field!r}; expected one of {', '.join(FIELDS)}")
+
+
+def check_robot_name(name: str) -> str:
+    """Return ``name`` if it is a robot name, else raise ValueError saying what a robot name is made of."""
+    if not re.fullmatch(ROBOT_NAME_PATTERN, name):
+        raise ValueError(f"{name!r} is not a robot name: expected {ROBOT_NAME_RULE} only")
+    return name
 
 
 def check_canonical_joint(name: str) -> str:

@@ -9,6 +9,7 @@ from typing import Annotated, Optional
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from . import __version__
@@ -506,6 +507,7 @@ def store_repair(store: StoreOption = Path(DEFAULT_STORE)) -> None:
     if report.old_catalog:
         lines.append(f"the previous catalog is kept as {report.old_catalog}")
     lines += [f"dropped (its motion file is missing): {motion_id}" for motion_id in report.dropped]
+    lines += [f"dropped (its path led outside the store): {motion_id}" for motion_id in report.escaping]
     lines += [f"listed again: {path}" for path in report.added]
     lines += [f"left out (unreadable, kept on disk): {path}" for path in report.unreadable]
     lines += [f"removed temporary file: {path}" for path in report.removed_temporary]
@@ -566,11 +568,11 @@ def main() -> None:
     try:
         app()
     except XferError as exc:
-        err.print(f"[red]error:[/red] {exc}", highlight=False, soft_wrap=True)
+        err.print(f"[red]error:[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
         sys.exit(1)
     except OSError as exc:  # the machine's, not the toolkit's: a full disk, a permission, a file gone meanwhile
         where = f"{exc.filename}: " if exc.filename else ""
-        err.print(f"[red]error:[/red] {where}{exc.strerror or exc}", highlight=False, soft_wrap=True)
+        err.print(f"[red]error:[/red] {escape(f'{where}{exc.strerror or exc}')}", highlight=False, soft_wrap=True)
         sys.exit(1)
     except Exception:  # noqa: BLE001 - every foreseen failure is an XferError; this is the report path for the rest
         traceback.print_exc()

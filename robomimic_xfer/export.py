@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .canonical import FIELDS, field_columns
-from .loaders.card import load_card
+from .loaders.card import shipped_card
 from .errors import XferError
 from .lerobot_fields import card_text, episode, features_for, ordered_fields
 from .lerobot_layout import WRITABLE_VERSIONS, check_new_folder, write_dataset
@@ -67,7 +67,7 @@ def _attribution(motions: list[Motion]) -> str:
     credits = []
     for source in sorted({motion.source for motion in motions}):
         try:
-            credits.append(load_card(source).attribution)
+            credits.append(shipped_card(source).attribution)
         except XferError:
             credits.append(f"source {source}")
     return " | ".join(credits)

@@ -14,6 +14,7 @@ A dataset is written into a hidden folder beside its target and renamed into pla
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import uuid
@@ -27,7 +28,10 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from .atomic import naming_the_file
 from .errors import BadInputError, XferError
+from .inside import path_inside
+from .strict_numbers import json_number, json_whole_number, numeric_array
 
 INFO = "meta/info.json"
 READABLE_VERSIONS = ("v2.0", "v2.1", "v3.0")
@@ -75,7 +79,8 @@ def is_dataset(path: Path) -> bool:
 
 
 def read_info(root: Path) -> dict:
-    """``meta/info.json``, checked for a version this module reads and for features and fps."""
+    """``meta/info.json``, checked for a version this module reads, for features and data_path, and for an fps
+    that is a number (``strict_numbers``; its range is the loader's)."""
     path = root / INFO
     if not path.is_file():
         raise BadInputError(str(root), f"not a LeRobot dataset: no {INFO}")
@@ -88,10 +93,24 @@ def read_info(root: Path) -> dict:
     version = info.get("codebase_version")
     if version not in READABLE_VERSIONS:
         raise BadInputError(str(path), f"codebase_version {version!r}, expected one of {', '.join(READABLE_VERSIONS)}")
-    for key, kind in (("features", dict), ("fps", (int, float)), ("data_path", str)):
+    for key, kind in (("features", dict), ("data_path", str)):
         if not isinstance(info.get(key), kind):
             raise BadInputError(str(path), f"{key!r} missing or of the wrong type")
+    json_number(info.get("fps"), str(path), "fps")
     return info
+
+
+def feature_width(root: Path, info: dict, name: str) -> int:
+    """Values per frame of the feature ``name`` of ``info`` (read from ``root``): the product of its ``shape``, a
+    list of whole numbers of at least 1 (none or empty: one value)."""
+    feature = info["features"][name]
+    shape = (feature.get("shape") or [1]) if isinstance(feature, dict) else None
+    if not isinstance(shape, list):
+        raise BadInputError(str(root / INFO), f"features.{name} has no shape list, expected e.g. {{\"shape\": [30]}}")
+    sizes = [json_whole_number(size, str(root / INFO), f"features.{name}.shape") for size in shape]
+    if min(sizes) < 1:
+        raise BadInputError(str(root / INFO), f"features.{name}.shape is {shape}, expected sizes of at least 1")
+    return math.prod(sizes)
 
 
 def _episodes_table(root: Path, info: dict) -> pd.DataFrame:
@@ -113,6 +132,8 @@ def _episodes_table(root: Path, info: dict) -> pd.DataFrame:
     missing = [key for key in needed if key not in table]
     if missing:
         raise BadInputError(str(root / "meta"), f"episode metadata lacks {', '.join(missing)}")
+    for key in (key for key in needed if key != "tasks"):
+        numeric_array(table[key].to_numpy(), str(root / "meta"), f"episode metadata {key}", whole=True)
     return table.sort_values("episode_index", kind="stable").reset_index(drop=True)
 
 
@@ -122,7 +143,7 @@ def count_episodes(root: Path) -> int:
 
 def _data_file(root: Path, info: dict, row: pd.Series) -> Path:
     """The episode's data file from ``data_path``; one outside the dataset folder is refused."""
-    chunk_size = int(info.get("chunks_size") or CHUNK_SIZE)
+    chunk_size = json_whole_number(info.get("chunks_size") or CHUNK_SIZE, str(root / INFO), "chunks_size")
     index = int(row["episode_index"])
     try:
         if info["codebase_version"] == "v3.0":
@@ -131,10 +152,7 @@ def _data_file(root: Path, info: dict, row: pd.Series) -> Path:
             relative = info["data_path"].format(episode_chunk=index // chunk_size, episode_index=index)
     except (KeyError, IndexError, ValueError) as exc:
         raise BadInputError(str(root / INFO), f"data_path {info['data_path']!r} cannot be filled in ({exc!r})") from None
-    path = root / relative
-    if not path.resolve().is_relative_to(root.resolve()):
-        raise BadInputError(str(root / INFO), f"data_path {info['data_path']!r} leads outside the dataset folder")
-    return path
+    return path_inside(root, root / relative, str(root / INFO), f"data_path {info['data_path']!r}", "dataset folder")
 
 
 def _column(table: pa.Table, name: str, width: int, where: str) -> np.ndarray:
@@ -158,7 +176,7 @@ def iter_episodes(root: Path, features: list[str]) -> Iterator[Episode | BadInpu
     absent = [name for name in features if name not in known]
     if absent:
         raise BadInputError(str(root / INFO), f"feature(s) {', '.join(absent)} not in the dataset (it has {', '.join(known)})")
-    widths = {name: int(np.prod(known[name].get("shape") or [1])) for name in features}
+    widths = {name: feature_width(root, info, name) for name in features}
     tasks = _task_names(root, info)
     cache: dict[Path, pa.Table] = {}
     for _, row in _episodes_table(root, info).iterrows():
@@ -268,7 +286,14 @@ _DATA_PATHS = {
 
 def _write_text(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text + ("" if text.endswith("\n") else "\n"))
+    with naming_the_file(path):
+        path.write_text(text + ("" if text.endswith("\n") else "\n"))
+
+
+def _write_table(table: pa.Table, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with naming_the_file(path):
+        pq.write_table(table, path)
 
 
 def _frame_table(episode: Episode, features: dict[str, Feature], number: int, start: int, fps: float, task_index: int) -> pa.Table:
@@ -303,8 +328,7 @@ def _write_v3(root: Path, frames: list[pa.Table], episodes: list[Episode], tasks
 
     def flush() -> None:
         path = root / _DATA_PATHS["v3.0"].format(chunk_index=file_index // CHUNK_SIZE, file_index=file_index % CHUNK_SIZE)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(pa.concat_tables(pending), path)
+        _write_table(pa.concat_tables(pending), path)
 
     start = 0
     for number, (episode, table) in enumerate(zip(episodes, frames)):
@@ -325,17 +349,16 @@ def _write_v3(root: Path, frames: list[pa.Table], episodes: list[Episode], tasks
         start += episode.length
     flush()
     meta = root / "meta"
-    (meta / "episodes" / "chunk-000").mkdir(parents=True)
-    pq.write_table(pa.Table.from_pylist(rows), meta / "episodes" / "chunk-000" / "file-000.parquet")
-    pd.DataFrame({"task_index": range(len(tasks))}, index=pd.Index(tasks, name="task")).to_parquet(meta / "tasks.parquet")
+    _write_table(pa.Table.from_pylist(rows), meta / "episodes" / "chunk-000" / "file-000.parquet")
+    with naming_the_file(meta / "tasks.parquet"):
+        pd.DataFrame({"task_index": range(len(tasks))}, index=pd.Index(tasks, name="task")).to_parquet(meta / "tasks.parquet")
 
 
 def _write_v2(root: Path, frames: list[pa.Table], episodes: list[Episode], tasks: list[str], features: dict[str, Feature]) -> None:
     episode_lines, stats_lines = [], []
     for number, (episode, table) in enumerate(zip(episodes, frames)):
         path = root / _DATA_PATHS["v2.1"].format(episode_chunk=number // CHUNK_SIZE, episode_index=number)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        pq.write_table(table, path)
+        _write_table(table, path)
         episode_lines.append(json.dumps({"episode_index": number, "tasks": [episode.task], "length": episode.length}))
         stats_lines.append(json.dumps({"episode_index": number, "stats": _stats(table, features)}))
     _write_text(root / "meta" / "episodes.jsonl", "\n".join(episode_lines))

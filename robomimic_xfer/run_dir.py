@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .atomic import atomic_open, atomic_path, write_text_atomic
+from .atomic import atomic_open, atomic_path, naming_the_file, write_text_atomic
 from .errors import XferError
 
 CONFIG = "config.json"
@@ -129,7 +129,7 @@ class RunDir:
 
     def append_metrics(self, line: dict) -> None:
         """Append one iteration's line and push it to disk, so a kill loses at most the line being written."""
-        with self.metrics_path.open("a") as handle:
+        with naming_the_file(self.metrics_path), self.metrics_path.open("a") as handle:
             handle.write(json.dumps(line) + "\n")
             handle.flush()
             os.fsync(handle.fileno())

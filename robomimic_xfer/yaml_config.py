@@ -1,12 +1,18 @@
-"""Read YAML configuration files into pydantic models, with errors that name the file and the key."""
+"""Read YAML configuration files into pydantic models, with errors that name the file and the key.
+
+Every file is read by ``read_yaml_mapping``: YAML's safe subset, a key given twice in one mapping refused. Every
+schema derives from ``StrictModel``, whose values are strict: a boolean is never a number, text never a number or
+a boolean (an integer may be a float).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from pathlib import Path
 from typing import TypeVar
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Strict, ValidationError
 
 from .errors import XferError
 
@@ -14,9 +20,13 @@ ModelT = TypeVar("ModelT", bound=BaseModel)
 
 
 class StrictModel(BaseModel):
-    """The base of every configuration schema: unknown keys are errors, values are frozen, every number is finite."""
+    """The base of every configuration schema: unknown keys are errors, values are frozen and strict (no boolean
+    or text read as a number, no text as a boolean), every number is finite."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
+
+
+FROM_LIST = Strict(False)  # on a tuple field (``Annotated[tuple[...], FROM_LIST]``): it takes a YAML list; its items stay strict
 
 
 class ConfigError(XferError):
@@ -40,12 +50,36 @@ def load_yaml_model(path: Path, model: type[ModelT]) -> ModelT:
     return validate_yaml_content(path, read_yaml_mapping(path), model)
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key, first: yaml.Mark, second: yaml.Mark):
+        super().__init__(f"key {key!r} given twice, on lines {first.line + 1} and {second.line + 1}; expected each key once")
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe subset, with a key given twice in one mapping refused (PyYAML keeps the last silently)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: dict = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":  # ``<<: *base`` brings keys that this mapping may override
+                continue
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, Hashable) and key in seen:
+                raise _DuplicateKey(key, seen[key], key_node.start_mark)
+            if isinstance(key, Hashable):
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep)
+
+
 def read_yaml_mapping(path: Path) -> dict:
-    """The top-level mapping of the YAML file ``path``; an unreadable file or another top level is an error naming it."""
+    """The top-level mapping of the YAML file ``path``; an unreadable file, a key given twice or another top level
+    is an error naming it."""
     try:
-        content = yaml.safe_load(path.read_text())
+        content = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from exc
+    except _DuplicateKey as exc:
+        raise ConfigError(f"{path}: {exc}") from exc
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML ({exc})") from exc
     if not isinstance(content, dict):

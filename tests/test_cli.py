@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -172,3 +173,118 @@ def test_a_backend_or_device_that_cannot_run_is_an_error_before_any_work(tmp_pat
     evaluated = runner.invoke(app, ["eval", str(tmp_path), "--backend", "mujoco", "--device", "cuda:1", "--store", str(tmp_path)])
     assert evaluated.exit_code == 1 and "the mujoco backend runs on the CPU" in str(evaluated.exception)
     assert not (tmp_path / "nowhere").exists()
+
+
+def _main(monkeypatch, capsys, *args: str) -> tuple[int, str]:
+    """Run ``xfer ARGS`` through the console entry point: its exit status and what it printed on stderr."""
+    import robomimic_xfer.cli as cli
+
+    monkeypatch.setattr(sys, "argv", ["xfer", *args])
+    with pytest.raises(SystemExit) as stopped:
+        cli.main()
+    return stopped.value.code, capsys.readouterr().err
+
+
+def _ingested(tmp_path):
+    from robomimic_xfer.loaders.ingest import ingest
+    from robomimic_xfer.store import MotionStore
+
+    store = MotionStore(tmp_path / "store")
+    return store, ingest(None, store).added[0]
+
+
+def test_a_catalog_path_outside_the_store_is_refused_by_every_reader(tmp_path, monkeypatch, capsys):
+    from robomimic_xfer.store.catalog import write_catalog
+    from robomimic_xfer.store.motion_store import file_metadata
+
+    store, motion_id = _ingested(tmp_path)
+    (tmp_path / "outside").mkdir()
+    (tmp_path / "outside" / "x.parquet").write_bytes((store.root / store.row(motion_id)["path"]).read_bytes())
+    rows = store.catalog()
+    rows.loc[rows["motion_id"] == motion_id, "path"] = "../outside/x.parquet"
+    write_catalog(rows, store.catalog_path, file_metadata())
+    for verb in (["eval", "--baseline", "open-loop", "--robot", "solo8", "--motion", motion_id, "--out", str(tmp_path / "r.json")],
+                 ["retarget", "--robot", "solo8", "--motion", motion_id], ["export", str(tmp_path / "out"), "--robot", "go1", "--stage", "raw"]):
+        code, stderr = _main(monkeypatch, capsys, *verb, "--store", str(store.root))
+        assert code == 1 and len(stderr.strip().splitlines()) == 1, (verb, stderr)
+        assert f"catalog.parquet, motion {motion_id}: path '../outside/x.parquet' leads outside the store" in stderr
+    assert not (tmp_path / "r.json").exists() and not (tmp_path / "out").exists()
+
+
+def test_a_motion_file_of_the_wrong_column_type_is_a_one_line_error_naming_it(tmp_path, monkeypatch, capsys):
+    import pyarrow as pa
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    store, motion_id = _ingested(tmp_path)
+    path = store.root / store.row(motion_id)["path"]
+    table = pq.read_table(path)
+    index = table.schema.get_field_index("joint_pos_FL_HAA")
+    pq.write_table(table.set_column(index, "joint_pos_FL_HAA", pc.cast(table.column(index), pa.string())), path)
+    for verb in (["eval", "--baseline", "open-loop", "--robot", "solo8", "--motion", motion_id], ["retarget", "--robot", "solo8", "--motion", motion_id]):
+        code, stderr = _main(monkeypatch, capsys, *verb, "--store", str(store.root))
+        assert code == 1 and len(stderr.strip().splitlines()) == 1 and "Traceback" not in stderr, (verb, stderr)
+        assert f"{path}: not a readable frame file of motion {motion_id} (column joint_pos_FL_HAA is string, expected double)" in stderr
+    path.write_bytes(b"not parquet")
+    code, stderr = _main(monkeypatch, capsys, "retarget", "--robot", "solo8", "--motion", motion_id, "--store", str(store.root))
+    assert code == 1 and f"{path}: not a readable frame file of motion {motion_id} (ArrowInvalid: " in stderr
+
+
+def test_a_full_disk_while_ingesting_names_the_file(tmp_path, monkeypatch, capsys):
+    import errno
+    import os
+
+    from robomimic_xfer import atomic
+
+    def full_disk(table, handle, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # a write through a handle names no file
+
+    monkeypatch.setattr(atomic.pq, "write_table", full_disk)
+    code, stderr = _main(monkeypatch, capsys, "ingest", "--store", str(tmp_path / "store"))
+    assert code == 1 and len(stderr.strip().splitlines()) == 1 and "Traceback" not in stderr
+    assert re.search(r"error: \S+/store/motions/stage=raw/robot=go1/saytap-\S+\.parquet: No space left on device", stderr), stderr
+
+
+@pytest.mark.parametrize(("location", "fmt"), [
+    ("http://example.com/saytap", None), ("https://example.com/clip.json", "deepmimic"), ("s3://bucket/rlds", "rlds"),
+    ("gs://bucket/clips", "saytap-csv"), ("file:///tmp/x.csv", None),
+])
+def test_a_url_to_ingest_is_refused_as_a_url_not_reported_missing(tmp_path, location, fmt):
+    result = runner.invoke(app, ["ingest", "--from", location, *(["--format", fmt] if fmt else []), "--store", str(tmp_path / "store")])
+    assert result.exit_code == 1 and f"{location}: URLs are not supported: give a local path" in str(result.exception)
+    assert not (tmp_path / "store").exists()
+
+
+def test_an_rlds_shard_outside_the_dataset_folder_is_refused(sample_copy, tmp_path):
+    info_path = sample_copy / "dataset_info.json"
+    info = json.loads(info_path.read_text())
+    for split in info["splits"]:
+        split["filepathTemplate"] = "../../outside/" + split["filepathTemplate"]
+    info_path.write_text(json.dumps(info))
+    (tmp_path / "outside").mkdir()
+    for shard in sample_copy.glob("*.tfrecord*"):
+        shard.rename(tmp_path / "outside" / shard.name)
+    result = runner.invoke(app, ["ingest", "--from", str(sample_copy), "--store", str(tmp_path / "store")])
+    assert result.exit_code == 1, result.output
+    assert f"{info_path}: a shard of split 'train' leads outside the RLDS dataset folder" in str(result.exception)
+    assert not (tmp_path / "store" / "catalog.parquet").exists()
+
+
+def test_export_takes_a_motion_source_as_a_shipped_card_name_never_a_path(tmp_path):
+    import yaml
+
+    from robomimic_xfer.loaders.card import card_path
+    from robomimic_xfer.store.catalog import write_catalog
+    from robomimic_xfer.store.motion_store import file_metadata
+
+    store, _ = _ingested(tmp_path)
+    elsewhere = tmp_path / "elsewhere.yaml"
+    elsewhere.write_text(yaml.safe_dump(yaml.safe_load(card_path("utokyo_saytap").read_text()) | {"attribution": "READ FROM OUTSIDE"}))
+    rows = store.catalog()
+    for source in (str(elsewhere), f"../../../../../../../../../..{elsewhere.with_suffix('')}"):
+        write_catalog(rows.assign(source=source), store.catalog_path, file_metadata())
+        out = tmp_path / f"export-{len(source)}"
+        result = runner.invoke(app, ["export", str(out), "--robot", "go1", "--stage", "raw", "--store", str(store.root)])
+        assert result.exit_code == 0, result.output
+        readme = (out / "README.md").read_text()
+        assert "READ FROM OUTSIDE" not in readme and f"source {source}" in readme

@@ -9,7 +9,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "robomimic_xfer"
 # lowest first; a top-level module or subpackage of robomimic_xfer may import only from layers before its own
 LAYERS = [
     {"__init__", "errors"},
-    {"canonical", "quaternion", "yaml_config", "shipped", "paths", "atomic", "quiet_tensorflow", "lerobot_layout", "extras"},
+    {"inside", "strict_numbers", "atomic"},
+    {"canonical", "quaternion", "yaml_config", "shipped", "paths", "quiet_tensorflow", "lerobot_layout", "extras"},
     {"motion", "run_dir", "lerobot_fields"},
     {"store"},
     {"loaders"},

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import errno
 import json
+import os
 
 import pytest
 
@@ -88,3 +90,24 @@ def test_run_config_errors_name_the_file(tmp_path):
     run.config_path.write_text('{"robot": "solo8"}')
     with pytest.raises(XferError, match="config.json: missing robot_yaml, motion_ids, task"):
         run.read_config()
+
+
+def _full_disk(*args, **kwargs):
+    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # as a write or fsync on a full disk: no file named
+
+
+@pytest.mark.parametrize(("write", "written"), [
+    (lambda run: run.write_config({"robot": "solo8"}), "config.json"),
+    (lambda run: run.write_pca({"mean": [0.0]}), "pca.json"),
+    (lambda run: run.append_metrics({"iteration": 0}), "metrics.jsonl"),
+    (lambda run: run.keep_metrics_until(0, [{"iteration": 0}]), "metrics.jsonl"),
+    (lambda run: run.save_checkpoint(3, lambda path: open(path, "wb").close()), "checkpoints/model_3.pt"),
+])
+def test_a_full_disk_names_the_file_being_written(tmp_path, monkeypatch, write, written):
+    run = RunDir(tmp_path / "run")
+    run.path.mkdir()
+    monkeypatch.setattr(os, "fsync", _full_disk)
+    with pytest.raises(OSError) as raised:
+        write(run)
+    assert raised.value.errno == errno.ENOSPC and raised.value.filename == str(run.path / written)
+    assert not list(run.path.rglob("*.tmp"))

@@ -28,10 +28,19 @@ BUDGET_PER = {  # how much of the suite's budget a trained method's run gets
     "motion": "the budget of all the specialists of the motions it trains on (the suite's budget times their number)",
 }
 SHARED_RUNS = "_suite"  # cells/<robot>/_suite/<method>: the run a generalist's cells share (no motion slug starts with _)
+FOLDER_NAME = re.compile(r"[A-Za-z0-9][^/\\]*")  # what a cell's folders are named after (slugged): never a path or empty
+
+
+def folder_name(value: str) -> str:
+    """``value`` (a method's name, a motion's label, a robot YAML's stem) if a cell folder can be named after it, else
+    a ValueError: it must start with a letter or digit and hold no ``/`` or ``\\``, so its slug is one folder."""
+    if not FOLDER_NAME.fullmatch(value):
+        raise ValueError(f"{value!r}: names a bench folder, so it must start with a letter or digit and hold no / or \\")
+    return value
 
 
 class Method(StrictModel):
-    name: str = Field(min_length=1)  # row label in the tables
+    name: str  # row label in the tables, and (slugged) the cells' folder name
     retarget: str  # how the Go1 reference becomes the target's: a name of RETARGET_METHODS
     policy: Literal["open-loop", "ppo"]  # the open-loop baseline, or a PPO residual policy trained per cell
     pca: bool = False  # with ppo: add the PCA motion reward
@@ -39,6 +48,11 @@ class Method(StrictModel):
     budget_per: Literal[tuple(BUDGET_PER)] = "run"  # type: ignore[valid-type]  # with ppo: a name of BUDGET_PER
     task: str | None = None  # this method's task: a shipped task's name or a YAML relative to the suite (default: the suite's)
     overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
+
+    @field_validator("name")
+    @classmethod
+    def _folder_name(cls, value: str) -> str:
+        return folder_name(value)
 
     @field_validator("retarget")
     @classmethod
@@ -93,6 +107,18 @@ class Suite(StrictModel):
     engines: list[str] = []  # other simulators every cell is also evaluated in (sim-to-sim): names of ENGINES
     backend: Literal[tuple(BACKENDS)] = DEFAULT_BACKEND  # type: ignore[valid-type]  # the simulation backend cells train and play on
     device: str | None = None  # its device (warp: default the first CUDA GPU)
+
+    @field_validator("motions")
+    @classmethod
+    def _motion_folders(cls, value: list[str]) -> list[str]:
+        return [folder_name(label) for label in value]
+
+    @field_validator("robots")
+    @classmethod
+    def _robot_folders(cls, value: list[str]) -> list[str]:
+        for robot in value:
+            folder_name(Path(robot).stem if robot.endswith((".yaml", ".yml")) else robot)
+        return value
 
     @field_validator("protocol")
     @classmethod

@@ -118,6 +118,8 @@ def evaluation_with_rollouts(store: MotionStore, robot: str, motion_id: str, pro
     pca_file = None if run_dir is None else RunDir(run_dir).pca_path
     if pca_file is not None and pca_file.is_file():
         pca, pca_source = MotionPCA.from_dict(json.loads(pca_file.read_text())), "run"
+    elif reference.frames < task.pca.window:  # too short for one PCA window: no pca_distance (and no PCA to fit)
+        pca, pca_source = None, "store"
     else:
         pca, pca_source = reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints,
                                         task.control.policy_hz), "store"

@@ -114,13 +114,13 @@ def cost_of_transport(energy: np.ndarray, mass: float, distance: np.ndarray) -> 
     return float(np.mean(energy / (mass * GRAVITY * distance)))
 
 
-def pca_distance(pca: MotionPCA, features: np.ndarray, features_ref: np.ndarray) -> float:
+def pca_distance(pca: MotionPCA | None, features: np.ndarray, features_ref: np.ndarray) -> float | None:
     """Mean distance in PCA space between the (R, T, F) features' non-overlapping k-frame windows and the
-    reference's (T, F) windows over the same frames."""
+    reference's (T, F) windows over the same frames; None without a PCA or for a motion shorter than one window."""
+    if pca is None or features.shape[1] < pca.window:
+        return None
     k = pca.window
     windows = features.shape[1] // k
-    if windows == 0:
-        raise ValueError(f"the motion has {features.shape[1]} frames, fewer than the PCA window of {k}")
     sample = features[:, : windows * k].reshape(len(features) * windows, k, -1)
     reference = np.tile(features_ref[: windows * k].reshape(windows, k, -1), (len(features), 1, 1))
     return float(np.linalg.norm(pca.project(sample) - pca.project(reference), axis=-1).mean())
@@ -132,7 +132,7 @@ def fall_frames(rollouts: Rollouts, morphology, protocol) -> np.ndarray:
                              protocol.fall_height_fraction, protocol.fall_tilt_rad))
 
 
-def compute_metrics(rollouts: Rollouts, reference: Reference, morphology, pca: MotionPCA, protocol) -> dict:
+def compute_metrics(rollouts: Rollouts, reference: Reference, morphology, pca: MotionPCA | None, protocol) -> dict:
     """Every metric of ``METRICS`` (and each reward term's mean, ``reward_<term>``) from recorded rollouts."""
     frames = rollouts.frames
     ref_joint, ref_quat = reference.joint_pos[:frames], reference.base_quat[:frames]

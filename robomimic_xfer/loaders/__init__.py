@@ -10,8 +10,6 @@ from __future__ import annotations
 from pathlib import Path
 from types import ModuleType
 
-import numpy as np
-
 from .. import lerobot_layout
 from ..errors import BadInputError, XferError
 from . import deepmimic, lerobot, rlds, saytap_csv
@@ -56,11 +54,11 @@ def _frame_width(fmt: str, location: str) -> int | None:
     return len(line.split(",")) if line else None
 
 
-def _lerobot_width(card: DatasetCard, features: dict) -> int | None:
+def _lerobot_width(card: DatasetCard, root: Path, info: dict) -> int | None:
     """Values per frame of the card's LeRobot features in this dataset (None: one of them is missing)."""
-    if any(name not in features for name in card.lerobot.features):
+    if any(name not in info["features"] for name in card.lerobot.features):
         return None
-    return sum(int(np.prod(features[name].get("shape") or [1])) for name in card.lerobot.features)
+    return sum(lerobot_layout.feature_width(root, info, name) for name in card.lerobot.features)
 
 
 def pick_card(fmt: str, location: str) -> DatasetCard:
@@ -77,9 +75,9 @@ def pick_card(fmt: str, location: str) -> DatasetCard:
         matches = [card for card in candidates if card.rlds.dataset_name == name]
         what = f"RLDS dataset {name!r}"
     elif fmt == "lerobot":
-        features = lerobot_layout.read_info(Path(location))["features"]
-        matches = [card for card in candidates if _lerobot_width(card, features) == card.frame_width]
-        what = f"LeRobot features {', '.join(features)}"
+        info = lerobot_layout.read_info(Path(location))
+        matches = [card for card in candidates if _lerobot_width(card, Path(location), info) == card.frame_width]
+        what = f"LeRobot features {', '.join(info['features'])}"
     else:
         width = _frame_width(fmt, location)
         matches = [card for card in candidates if card.frame_width == width]

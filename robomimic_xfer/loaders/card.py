@@ -7,13 +7,14 @@ card file and the key.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from ..canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
+from ..inside import path_inside
 from ..shipped import shipped_dir
-from ..yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
+from ..yaml_config import FROM_LIST, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 CARDS_DIR = shipped_dir("datasets")
 FORMATS = ("rlds", "saytap-csv", "deepmimic", "lerobot")
@@ -26,7 +27,14 @@ class JointMapping(StrictModel):
     name: str
     canonical: str
     offset: float = 0.0  # added to the recorded value before ``direction``: angle = direction * (value + offset)
-    direction: Literal[1, -1] = 1
+    direction: int = 1  # 1 or -1
+
+    @field_validator("direction")
+    @classmethod
+    def _is_sign(cls, value: int) -> int:
+        if value not in (1, -1):
+            raise ValueError(f"expected 1 or -1, got {value}")
+        return value
 
     @field_validator("canonical")
     @classmethod
@@ -65,10 +73,10 @@ class DatasetCard(StrictModel):
     location: str | None = None
     fps: float | None = Field(default=None, gt=0)
     frame_width: int = Field(gt=0)
-    frame: dict[str, tuple[int, int]]
+    frame: dict[str, Annotated[tuple[int, int], FROM_LIST]]
     joints: list[JointMapping]
     quaternion_order: Literal["wxyz", "xyzw"] = "wxyz"
-    base_quat_offset: tuple[float, float, float, float] | None = None
+    base_quat_offset: Annotated[tuple[float, float, float, float], FROM_LIST] | None = None
     rlds: RldsKeys | None = None
     lerobot: LeRobotKeys | None = None
 
@@ -114,6 +122,12 @@ def list_cards() -> list[str]:
 def load_card(name_or_path: str) -> DatasetCard:
     """A card by name (``utokyo_saytap``) or by path to a YAML file."""
     path = shipped_or_path(name_or_path, CARDS_DIR, "dataset card")
+    return load_yaml_model(path, DatasetCard)
+
+
+def shipped_card(name: str) -> DatasetCard:
+    """The shipped card called ``name``, for a name read from a file (a motion's ``source``): never taken as a path."""
+    path = path_inside(CARDS_DIR, card_path(name), f"dataset card {name!r}", "its name", "shipped dataset cards folder")
     return load_yaml_model(path, DatasetCard)
 
 

@@ -11,6 +11,7 @@ import numpy as np
 from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance
+from ..strict_numbers import json_matrix, json_number
 from .files import input_files, label_from_filename, read_text
 from .frames import motion_from_frames
 
@@ -23,6 +24,7 @@ def count_episodes(location: str) -> int:
 
 
 MAX_CLIP_BYTES = 100_000_000  # clips are kilobytes to a few megabytes; a larger file is refused, bounding memory
+JSON_KINDS = {dict: "an object", list: "a list", str: "text", bool: "a boolean", int: "a number", float: "a number", type(None): "null"}
 
 
 def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
@@ -33,6 +35,8 @@ def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
         clip = json.loads(read_text(path))
     except json.JSONDecodeError as exc:
         raise BadInputError(str(path), f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from exc
+    except ValueError as exc:  # an integer of more digits than Python converts
+        raise BadInputError(str(path), f"not a readable JSON clip ({exc})") from exc
     except RecursionError as exc:
         raise BadInputError(str(path), "JSON nested too deeply, expected a clip object with a list of frames") from exc
     if not isinstance(clip, dict):
@@ -40,22 +44,20 @@ def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
     for key in ("FrameDuration", "Frames"):
         if key not in clip:
             raise BadInputError(str(path), f"missing key {key!r}, expected FrameDuration and Frames")
-    duration, frames = clip["FrameDuration"], clip["Frames"]
-    if not isinstance(duration, (int, float)) or not duration > 0:
-        raise BadInputError(str(path), f"FrameDuration is {duration!r}, expected a positive number of seconds")
-    if not isinstance(frames, list) or not frames:
+    duration, frames = json_number(clip["FrameDuration"], str(path), "FrameDuration"), clip["Frames"]
+    if not duration > 0:
+        raise BadInputError(str(path), f"FrameDuration is {duration:g}, expected a positive number of seconds")
+    if not isinstance(frames, list):
+        raise BadInputError(str(path), f"Frames is {JSON_KINDS[type(frames)]}, expected a list of frames (lists of numbers)")
+    if not frames:
         raise BadInputError(str(path), "Frames is empty, expected a list of frames")
-    width = len(frames[0]) if isinstance(frames[0], list) else -1
     for index, frame in enumerate(frames):
-        if not isinstance(frame, list) or len(frame) != width:
-            got = len(frame) if isinstance(frame, list) else type(frame).__name__
-            raise BadInputError(str(path), f"frame {index} has {got} values, expected {width} like frame 0")
-    try:
-        matrix = np.array(frames, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise BadInputError(str(path), f"Frames holds a value that is not a number ({exc})") from exc
+        if not isinstance(frame, list):
+            raise BadInputError(str(path), f"frame {index} is {JSON_KINDS[type(frame)]}, expected a list of numbers")
+        if len(frame) != len(frames[0]):
+            raise BadInputError(str(path), f"frame {index} has {len(frame)} values, expected {len(frames[0])} like frame 0")
     extra = {key: value for key, value in clip.items() if key != "Frames"}
-    return matrix, 1.0 / float(duration), extra
+    return json_matrix(frames, str(path), "frame"), 1.0 / duration, extra
 
 
 def frame_width(location: str) -> int | None:

@@ -5,6 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import BadInputError
+from ..inside import URL
+
+
+def check_location(location: str, fmt: str | None) -> None:
+    """Refuse a URL as an input (``--from``): inputs are local paths, but for RLDS datasets on ``gs://``."""
+    if URL.match(location) and not (location.startswith("gs://") and fmt in (None, "rlds")):
+        raise BadInputError(location, "URLs are not supported: give a local path (only RLDS datasets are also read from gs://)")
 
 
 def input_files(location: str, suffixes: tuple[str, ...]) -> list[Path]:

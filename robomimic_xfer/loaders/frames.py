@@ -9,15 +9,19 @@ from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance, build_motion
 from ..quaternion import quat_conjugate, quat_multiply, quat_normalize, xyzw_to_wxyz
+from ..strict_numbers import numeric_array
+
+MIN_FRAMES = 2  # one frame is a pose, not a motion: nothing to play, replay or evaluate
 
 
 def _check_matrix(card: DatasetCard, matrix: np.ndarray, where: str, vector_name: str) -> np.ndarray:
-    matrix = np.asarray(matrix, dtype=np.float64)
+    matrix = numeric_array(matrix, where, vector_name).astype(np.float64)
     if matrix.ndim != 2 or matrix.shape[1] != card.frame_width:
         shape = "x".join(map(str, matrix.shape))
         raise BadInputError(where, f"{vector_name} has shape {shape}, expected (steps, {card.frame_width}) for card {card.name}")
-    if matrix.shape[0] == 0:
-        raise BadInputError(where, "empty episode: 0 steps, expected at least 1")
+    if matrix.shape[0] < MIN_FRAMES:
+        what = "empty episode: 0 steps" if matrix.shape[0] == 0 else "a single step (a pose, not a motion)"
+        raise BadInputError(where, f"{what}, expected at least {MIN_FRAMES}")
     bad = ~np.isfinite(matrix)
     if bad.any():
         step, index = map(int, np.argwhere(bad)[0])
@@ -54,6 +58,13 @@ FPS_RANGE = (1.0, 2000.0)  # frames per second a motion may have: one frame a se
 PLAUSIBLE_LIMITS = {"joint_pos": 2 * np.pi, "joint_vel": 200.0}  # rad, rad/s: beyond these no joint ever moves
 
 
+def check_fps(fps: float, where: str) -> float:
+    """``fps`` when it is a frame rate a motion may have (``FPS_RANGE``), else an error naming ``where``."""
+    if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
+        raise BadInputError(where, f"{fps:g} frames per second, expected {FPS_RANGE[0]:g}-{FPS_RANGE[1]:g}")
+    return fps
+
+
 def _check_plausible(data: dict[str, np.ndarray], where: str) -> None:
     """Refuse joint angles or speeds no robot reaches (a corrupt or mis-scaled file), naming the step and column."""
     for column, values in data.items():
@@ -88,8 +99,7 @@ def motion_from_frames(
     vector_name: str,
 ) -> Motion:
     """A raw motion of ``card.robot`` from one episode's (steps, frame_width) matrix."""
-    if not FPS_RANGE[0] <= fps <= FPS_RANGE[1]:
-        raise BadInputError(where, f"{fps:g} frames per second (a frame every {1.0 / fps:g} s), expected {FPS_RANGE[0]:g}-{FPS_RANGE[1]:g}")
+    check_fps(fps, where)
     data = decode_frames(card, matrix, where, vector_name)
     _check_plausible(data, where)
     canonical = sorted(card.canonical_joints, key=CANONICAL_JOINTS.index)

@@ -13,6 +13,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from .card import CARDS_DIR, DatasetCard, load_card
 from ..errors import BadInputError, XferError
 from . import detect_format, loader_for, pick_card
+from .files import check_location
 from ..motion import Motion
 from ..store import MotionStore
 
@@ -66,6 +67,7 @@ def ingest(
 ) -> IngestReport:
     """Ingest ``location`` (the bundled SayTap sample when None) into ``store``."""
     location = str(location or SAMPLE_LOCATION)
+    check_location(location, fmt)
     fmt = fmt or detect_format(location)
     loader_for(fmt)  # an unknown --format fails here, naming the known ones
     card = load_card(dataset) if dataset else pick_card(fmt, location)

@@ -14,6 +14,7 @@ import numpy as np
 
 from .card import DatasetCard
 from ..errors import BadInputError
+from ..inside import path_inside
 from ..quiet_tensorflow import quiet_tensorflow
 from ..motion import Motion, Provenance
 from .frames import motion_from_frames
@@ -100,7 +101,8 @@ def iter_episodes(location: str, card: DatasetCard) -> Iterator[Motion | BadInpu
     for split_name, split in builder.info.splits.items():
         index = 0
         for instruction in split.file_instructions:
-            shard = os.fspath(instruction.filename)
+            shard = path_inside(location, os.fspath(instruction.filename), os.path.join(location, "dataset_info.json"),
+                                f"a shard of split {split_name!r}", "RLDS dataset folder")
             try:
                 for episode in tf.data.TFRecordDataset(shard).map(parse).as_numpy_iterator():
                     where = f"{shard}, episode {index} of split {split_name}"

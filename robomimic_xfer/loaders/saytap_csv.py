@@ -10,6 +10,7 @@ import numpy as np
 from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance
+from ..strict_numbers import text_numbers
 from .files import input_files, label_from_filename
 from .frames import motion_from_frames
 
@@ -27,23 +28,21 @@ MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz: a longer episode is refused, which
 
 def read_matrix(path: Path, width: int) -> np.ndarray:
     """The CSV as a (rows, width) float array, read line by line into blocks (never the whole text at once);
-    errors name the file, the row and the column count."""
+    every cell read strictly (``strict_numbers.text_numbers``); errors name the file, the row and the column
+    count or the cell."""
     blocks, block, rows = [], [], 0
     try:
         with path.open(encoding="utf-8") as handle:
             for number, line in enumerate(handle, start=1):
                 if not line.strip():
                     continue
-                cells = line.split(",")
-                if len(cells) != width:
-                    raise BadInputError(str(path), f"row {number} has {len(cells)} columns, expected {width}")
+                columns = line.count(",") + 1
+                if columns != width:
+                    raise BadInputError(str(path), f"row {number} has {columns} columns, expected {width}")
                 rows += 1
                 if rows > MAX_FRAMES:
                     raise BadInputError(str(path), f"more than {MAX_FRAMES:,} rows, expected an episode of at most that many steps")
-                try:
-                    block.append([float(cell) for cell in cells])
-                except ValueError as exc:
-                    raise BadInputError(str(path), f"row {number}: {exc}, expected numbers") from exc
+                block.append(text_numbers(line, str(path), number))
                 if len(block) == BLOCK_ROWS:
                     blocks.append(np.array(block, dtype=np.float64))
                     block = []

@@ -7,12 +7,13 @@ happen when the morphology is derived, with errors that name the YAML file and t
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated
 
-from pydantic import Field, field_validator
+from pydantic import AfterValidator, Field, field_validator
 
-from ..canonical import CANONICAL_JOINTS, LEGS, ROBOT_NAME_PATTERN
+from ..canonical import CANONICAL_JOINTS, LEGS, check_robot_name
 from ..shipped import shipped_dir
-from ..yaml_config import ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
+from ..yaml_config import FROM_LIST, ConfigError, StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 ROBOTS_DIR = shipped_dir("robots")
 
@@ -43,7 +44,7 @@ class TorqueLimits(StrictModel):
 class JointLimits(StrictModel):
     """Joint position limits in rad, by joint name, replacing the URDF's (e.g. Solo's +-10 rad placeholders)."""
 
-    joints: dict[str, tuple[float, float]]
+    joints: dict[str, Annotated[tuple[float, float], FROM_LIST]]
     source: str
 
     @field_validator("joints")
@@ -73,7 +74,7 @@ class Overrides(StrictModel):
 class RobotConfig(StrictModel):
     """One robot: where its URDF is, and what the URDF does not say."""
 
-    name: str = Field(pattern=ROBOT_NAME_PATTERN)
+    name: Annotated[str, AfterValidator(check_robot_name)]
     description: str = ""
     urdf: str
     package_dirs: list[str] = []  # more folders to resolve package:// meshes in (relative to the YAML)

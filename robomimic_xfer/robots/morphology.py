@@ -16,9 +16,11 @@ import numpy as np
 from ..canonical import CANONICAL_JOINTS
 from ..errors import XferError
 from .config import RobotSpec, load_robot_spec
+from .physical import check_physical_values
 from .urdf import UrdfSource, locate_urdf
 
 AXIS_TOLERANCE = 0.9  # |cos| between a joint axis and x or y for it to count as that axis
+MIN_SEGMENT = 1e-3  # m: a thigh or shank shorter than this is a leg of zero length
 
 
 @dataclass(frozen=True)
@@ -121,9 +123,10 @@ def derive_morphology(spec: RobotSpec) -> Morphology:
     import pinocchio as pin
 
     source = locate_urdf(spec)
+    replaced_limits = frozenset(spec.config.joint_limits.joints if spec.config.joint_limits else ())
     try:
         source.refuse_declarations()
-        source.read()
+        check_physical_values(source, replaced_limits)
     except XferError as exc:
         raise spec.error("urdf", str(exc)) from exc
     model = build_pinocchio_model(source, spec)
@@ -146,6 +149,7 @@ def derive_morphology(spec: RobotSpec) -> Morphology:
     for chain in chains:
         leg = canonical[model.names[chain[0]]].split("_")[0]
         legs[leg] = _leg_info(model, neutral, stand, chain, canonical, feet[leg], leg)
+    _refuse_zero_length_segments(legs, spec, source)
     lower, upper = _joint_limits(model, spec, by_name)
     torque = _torque_limits(model, spec, by_name)
     joints = []
@@ -249,6 +253,11 @@ def _classify(model, data, chains, spec: RobotSpec) -> tuple[dict[str, str], dic
     duplicated = sorted({v for v in values if values.count(v) > 1})
     if duplicated:
         raise spec.error("overrides.canonical_joints", f"derived canonical joints {duplicated} twice; name the joints here")
+    for chain in chains:
+        if not {"HFE", "KFE"} <= {canonical[model.names[j]].split("_")[1] for j in chain}:
+            derived = ", ".join(f"{model.names[j]} {canonical[model.names[j]]}" for j in chain)
+            raise spec.error("overrides.canonical_joints", f"a leg needs a hip (HFE) and a knee (KFE) joint about y, derived "
+                                                           f"{derived}: give the canonical names here")
     return canonical, axes
 
 
@@ -303,6 +312,17 @@ def _leg_info(model, neutral, stand, chain, canonical, foot: str, leg: str) -> L
         shank=float(np.linalg.norm(neutral.oMf[foot_id].translation - at_neutral["KFE"])),
         knee_direction=1 if knee_ahead > 0 else -1,
     )
+
+
+def _refuse_zero_length_segments(legs: dict[str, LegInfo], spec: RobotSpec, source: UrdfSource) -> None:
+    """A thigh (HFE to KFE) or a shank (KFE to the foot frame) shorter than ``MIN_SEGMENT``: a leg of zero length."""
+    for info in legs.values():
+        for segment, length in (("thigh", info.thigh), ("shank", info.shank)):
+            if length < MIN_SEGMENT:
+                key = f"feet.{info.leg}" if segment == "shank" and spec.config.feet else "urdf"
+                chain = " -> ".join((*info.joints, info.foot_frame))
+                raise spec.error(key, f"{source.path}: leg {info.leg} ({chain}) has a {segment} of {length * 1000:.2f} mm at "
+                                      f"the neutral pose: expected at least {MIN_SEGMENT * 1000:g} mm")
 
 
 def _joint_limits(model, spec: RobotSpec, by_name: dict[str, int]) -> tuple[dict[str, float], dict[str, float]]:

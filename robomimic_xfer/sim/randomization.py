@@ -18,7 +18,7 @@ import numpy as np
 from pydantic import AfterValidator, Field, model_validator
 
 from ..robots.mjcf import SimModel
-from ..yaml_config import StrictModel
+from ..yaml_config import FROM_LIST, StrictModel
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,8 @@ FACTORS = {factor.name: factor for factor in (
     Factor("push_mps", 0.0, False, "each push changes the base's horizontal velocity by this much (m/s)"),
 )}
 
+MAX_LATENCY_MS = 500.0  # a latency a robot could run under at all (half a second)
+
 # the MjModel fields the model factors set (friction, base mass and centre of mass, actuator gains and force limits)
 MODEL_FIELDS = ("geom_friction", "body_mass", "body_ipos", "actuator_gainprm", "actuator_biasprm", "actuator_forcerange")
 
@@ -48,7 +50,7 @@ def _ordered(bounds: tuple[float, float]) -> tuple[float, float]:
     return bounds
 
 
-Range = Annotated[tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(ge=0)]], AfterValidator(_ordered)]  # [low, high]
+Range = Annotated[tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(ge=0)]], FROM_LIST, AfterValidator(_ordered)]  # [low, high]
 
 
 class ObservationNoise(StrictModel):
@@ -82,6 +84,8 @@ class Randomization(StrictModel):
         for name, bounds in (("motor_strength", self.motor_strength), ("pd_gains", self.pd_gains), ("pushes.interval_s", self.pushes.interval_s)):
             if bounds is not None and bounds[0] == 0:
                 raise ValueError(f"{name}: low must be above 0")
+        if self.latency_ms is not None and self.latency_ms[1] > MAX_LATENCY_MS:
+            raise ValueError(f"latency_ms: high {self.latency_ms[1]:g} is above {MAX_LATENCY_MS:g} ms")
         return self
 
     @property

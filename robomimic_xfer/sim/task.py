@@ -29,9 +29,12 @@ SIGMA_TERMS = ("orientation", "joints", "action_difference")  # the terms with a
 # rsl-rl-lib's ``resolve_nn_activation`` names
 ACTIVATIONS = ("elu", "selu", "relu", "crelu", "lrelu", "tanh", "sigmoid", "softplus", "gelu", "swish", "mish", "identity")
 MAX_HOLD_S = 60.0
+MIN_POLICY_HZ = 1.0  # one policy step a second
 MAX_POLICY_HZ = 1000.0  # one policy step per physics step at 1 kHz
 MAX_PHYSICS_HZ = 10000.0
 MAX_LAYER_WIDTH = 4096
+MAX_STEPS_PER_ENV = 10_000  # policy steps per copy per iteration: 200 s at 50 Hz, longer than any episode
+MAX_THREADS = 256
 MAX_EXTENDS_DEPTH = 8
 
 
@@ -39,7 +42,7 @@ class Control(StrictModel):
     action_scale: float = Field(gt=0, le=math.pi)  # rad: angle correction = action_scale * tanh(action)
     velocity_scale: float = Field(ge=0)  # rad/s: velocity correction (eq. 1); 0 leaves velocities uncorrected
     hold_s: float = Field(ge=0, le=MAX_HOLD_S)  # s standing in the reference's first pose before an episode starts
-    policy_hz: float = Field(default=50.0, gt=0, le=MAX_POLICY_HZ)  # the policy's rate: every reference is resampled to it
+    policy_hz: float = Field(default=50.0, ge=MIN_POLICY_HZ, le=MAX_POLICY_HZ)  # the policy's rate: every reference is resampled to it
     physics_hz: float = Field(default=MODEL_PHYSICS_HZ, gt=0, le=MAX_PHYSICS_HZ)  # training's physics rate (evaluation: 1 kHz)
 
     @model_validator(mode="after")
@@ -108,7 +111,7 @@ class PCAReward(StrictModel):
 
 class PPO(StrictModel):
     envs: int = Field(gt=0)
-    steps_per_env: int = Field(gt=0)
+    steps_per_env: int = Field(gt=0, le=MAX_STEPS_PER_ENV)
     iterations: int = Field(gt=0)
     hidden_dims: list[Annotated[int, Field(gt=0, le=MAX_LAYER_WIDTH)]] = Field(min_length=1)
     activation: Literal[ACTIVATIONS]  # type: ignore[valid-type]
@@ -142,7 +145,7 @@ class TaskConfig(StrictModel):
     pca: PCAReward
     randomization: Randomization = Randomization()  # domain randomisation during training (off: the nominal model)
     ppo: PPO
-    threads: int = Field(gt=0)
+    threads: int = Field(gt=0, le=MAX_THREADS)
     backend: Literal[tuple(BACKENDS)] = DEFAULT_BACKEND  # type: ignore[valid-type]  # the simulation backend (``backends.py``)
     device: str | None = None  # its device: with warp, default the first CUDA GPU ("cpu": Warp's CPU device)
 

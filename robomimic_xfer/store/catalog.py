@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from ..errors import XferError
 from ..atomic import write_parquet_atomic
+from ..canonical import MOTION_ID_PATTERN, ROBOT_NAME_PATTERN
+from ..errors import XferError
 
 CATALOG_SCHEMA = pa.schema(
     [
@@ -38,15 +40,62 @@ CATALOG_SCHEMA = pa.schema(
 )
 
 
+NAME_PATTERNS = {"stage": r"^[a-z]+$", "robot": ROBOT_NAME_PATTERN, "motion_id": MOTION_ID_PATTERN}  # a motion's path is made of these
+
+
+def name_problem(row: dict) -> str | None:
+    """What is wrong with the names in ``row`` that a motion's path (and a robot's YAML) is made of; None if nothing."""
+    for column, pattern in NAME_PATTERNS.items():
+        value = row.get(column)
+        if not isinstance(value, str) or not re.fullmatch(pattern, value):
+            return f"{column.replace('_', ' ')} {value!r}: not a valid name (expected {pattern})"
+    return None
+
+
 def read_catalog(path: Path) -> pd.DataFrame:
-    """The catalog as a DataFrame (empty, with every column, when the store has no motions yet)."""
+    """The catalog as a DataFrame (empty, with every column, when the store has no motions yet); catalog rows as
+    ``rows_problem`` wants them, else an error naming the file and what is wrong."""
     if not path.exists():
         return CATALOG_SCHEMA.empty_table().to_pandas()
     try:
-        return pq.read_table(path, schema=CATALOG_SCHEMA).to_pandas()
+        table = pq.read_table(path)
+        problem = rows_problem(table)
     except (pa.ArrowException, OSError, ValueError) as exc:
-        raise XferError(f"{path}: not a readable motion catalog ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}); "
-                        "the motion files are untouched: `xfer store repair` rebuilds it from them") from exc
+        problem = exception_line(exc)
+    if problem:
+        raise XferError(f"{path}: not a readable motion catalog ({problem}); "
+                        "the motion files are untouched: `xfer store repair` rebuilds it from them")
+    return table.select(CATALOG_SCHEMA.names).to_pandas()
+
+
+def rows_problem(table: pa.Table) -> str | None:
+    """What is wrong with catalog rows (None: nothing): a column missing, of another type than ``CATALOG_SCHEMA``'s or
+    with empty values, or a name that could make a path."""
+    for field in CATALOG_SCHEMA:
+        if field.name not in table.column_names:
+            return f"no column {field.name}"
+        found = table.schema.field(field.name).type
+        if found != field.type:
+            return f"column {field.name} is {found}, expected {field.type}"
+        if table.column(field.name).null_count:
+            return f"column {field.name} has empty values"
+    for row in table.select(list(NAME_PATTERNS)).to_pylist():
+        if problem := name_problem(row):
+            return f"motion {row['motion_id']!r}: {problem}"
+    return None
+
+
+def row_problem(row: dict) -> str | None:
+    """What is wrong with one catalog row (a frame file's own), as ``rows_problem`` says; None if nothing."""
+    try:
+        return rows_problem(pa.Table.from_pylist([row], schema=CATALOG_SCHEMA))
+    except (pa.ArrowException, ValueError, TypeError) as exc:
+        return exception_line(exc)
+
+
+def exception_line(exc: Exception) -> str:
+    """``Type: first line of the message``, for an error that quotes why a file could not be read."""
+    return f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
 
 
 def write_catalog(rows: pd.DataFrame, path: Path, metadata: dict[bytes, bytes]) -> None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 from pathlib import Path
 
 import numpy as np
@@ -24,16 +23,22 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from filelock import FileLock
 
-from ..canonical import MOTION_ID_PATTERN, ROBOT_NAME_PATTERN
-from ..errors import XferError
-from ..motion import SCHEMA_VERSION, Motion, Provenance
 from ..atomic import write_parquet_atomic, write_text_atomic
-from .catalog import read_catalog, write_catalog
+from ..canonical import FIELDS, field_columns
+from ..errors import XferError
+from ..inside import path_inside
+from ..motion import SCHEMA_VERSION, Motion, Provenance
+from .catalog import exception_line, name_problem, read_catalog, write_catalog
 
 DEFAULT_STORE = "xfer-store"
 STORE_ENV = "XFER_STORE"
 STORE_FORMAT = "robomimic-xfer motion store"
 LOCK_TIMEOUT_S = 600
+FRAME_TYPES = {  # every column a frame file may have, with its type (docs/store.md)
+    "motion_id": pa.dictionary(pa.int32(), pa.string()), "frame": pa.int32(), "time": pa.float64(),
+    **{column: pa.bool_() if name == "contact" else pa.float64() for name in FIELDS for column in field_columns(name)},
+}
+REQUIRED_FRAME_COLUMNS = ("motion_id", "frame", "time")
 
 
 def resolve_store_path(path: str | os.PathLike | None = None) -> Path:
@@ -45,6 +50,21 @@ def file_metadata() -> dict[bytes, bytes]:
     from .. import __version__
 
     return {b"xfer.schema_version": str(SCHEMA_VERSION).encode(), b"xfer.toolkit_version": __version__.encode()}
+
+
+def frame_columns_problem(schema: pa.Schema) -> str | None:
+    """What is wrong with a frame file's columns (one missing, unknown or of another type than ``FRAME_TYPES``'s);
+    None if nothing."""
+    missing = [name for name in REQUIRED_FRAME_COLUMNS if name not in schema.names]
+    if missing:
+        return f"no column {missing[0]}"
+    for field in schema:
+        expected = FRAME_TYPES.get(field.name)
+        if expected is None:
+            return f"unknown column {field.name}"
+        if field.type != expected:
+            return f"column {field.name} is {field.type}, expected {expected}"
+    return None
 
 
 class MotionStore:
@@ -91,9 +111,9 @@ class MotionStore:
 
     def motion_path(self, stage: str, robot: str, motion_id: str) -> Path:
         """Where a motion's file goes; names that could leave the store's ``motions/`` folder are refused."""
-        for what, value, pattern in (("stage", stage, r"^[a-z]+$"), ("robot", robot, ROBOT_NAME_PATTERN), ("motion id", motion_id, MOTION_ID_PATTERN)):
-            if not re.fullmatch(pattern, value):
-                raise XferError(f"{what} {value!r}: not a valid name (expected {pattern}); nothing stored")
+        problem = name_problem({"stage": stage, "robot": robot, "motion_id": motion_id})
+        if problem:
+            raise XferError(f"{problem}; nothing stored")
         return self.root / "motions" / f"stage={stage}" / f"robot={robot}" / f"{motion_id}.parquet"
 
     def add(self, motion: Motion) -> bool:
@@ -151,10 +171,25 @@ class MotionStore:
             raise XferError(f"no motion {motion_id!r} in store {self.root} (some stored ids: {hint})")
         return match.iloc[0]
 
+    def frame_file(self, row: pd.Series) -> Path:
+        """The frame file a catalog row lists; a path leading outside the store is refused."""
+        return path_inside(self.root, self.root / row["path"], f"{self.catalog_path}, motion {row['motion_id']}",
+                           f"path {row['path']!r}", "store")
+
     def load(self, motion_id: str) -> Motion:
-        """Read one motion back from the store."""
+        """Read one motion back from the store; a frame file that is not one (not Parquet, a column of another type)
+        is an error naming it."""
         row = self.row(motion_id)
-        frames = pq.read_table(self.root / row["path"]).drop_columns(["motion_id"]).to_pandas()
+        path = self.frame_file(row)
+        try:
+            table = pq.read_table(path)
+            problem = frame_columns_problem(table.schema)
+        except (pa.ArrowException, OSError, ValueError) as exc:
+            problem = exception_line(exc)
+        if problem:
+            raise XferError(f"{path}: not a readable frame file of motion {row['motion_id']} ({problem}); "
+                            f"`xfer store check --store {self.root}` lists what is wrong")
+        frames = table.drop_columns(["motion_id"]).to_pandas()
         return Motion(
             motion_id=row["motion_id"],
             source=row["source"],

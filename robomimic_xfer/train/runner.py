@@ -20,6 +20,7 @@ import torch
 
 from .. import __version__
 from ..errors import XferError
+from ..evaluate.policies import policy_info
 from ..quiet_tensorflow import quiet_tensorflow
 from ..robots import load_sim_model
 from ..run_dir import ResumePoint, RunDir, prepare_new_run, resume_point
@@ -49,6 +50,12 @@ class TrainRequest:
 
 
 UNBOUNDED_ITERATIONS = 10**9  # the iteration limit of a run bounded by wall time alone
+NETWORK_KEYS = ("hidden_dims", "activation", "obs_normalization")  # the ``ppo`` keys that shape the actor and critic
+
+
+def network_of(task: TaskConfig) -> dict:
+    """What shapes the actor and critic (``NETWORK_KEYS``): each checkpoint records it, a resume must match it."""
+    return {key: getattr(task.ppo, key) for key in NETWORK_KEYS}
 
 
 def with_budget(task: TaskConfig, iterations: int | None, minutes: float | None, envs: int | None = None) -> tuple[TaskConfig, float | None]:
@@ -143,7 +150,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
            progress) -> None:
     """PPO iterations from ``start_iteration`` until the task's iterations or the wall-time budget run out."""
     task = request.task
-    infos = {"robot": robot, "motion_ids": list(request.motion_ids)}
+    infos = {"robot": robot, "motion_ids": list(request.motion_ids), "network": network_of(task)}
     started = last_save = time.perf_counter()
     total = task.ppo.iterations
     steps_per_iteration = task.ppo.steps_per_env * task.ppo.envs  # policy steps, all copies together
@@ -188,7 +195,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
                 save(iteration)
             for minutes in pending_snapshots[:]:
                 if line["elapsed_s"] >= 60.0 * minutes:
-                    export_torchscript(runner.alg.get_policy(), run.snapshot_path(minutes))
+                    export_torchscript(runner.alg.get_policy(), run.snapshot_path(minutes), policy_info(run))
                     pending_snapshots.remove(minutes)
             if progress is not None:
                 progress(done, total, line)
@@ -232,7 +239,7 @@ def _training_recording(request: TrainRequest, run: RunDir):
 
 def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None, dict | None]:
     """The checkpoint to resume from and its content, after checking it is one of ``xfer train``'s, trained for
-    this robot; (None, None) for a new run."""
+    this robot with this task's network; (None, None) for a new run."""
     if request.resume is None:
         return None, None
     point = resume_point(request.resume)
@@ -240,6 +247,13 @@ def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None
     infos = saved.get("infos") or {}
     if infos.get("robot") != robot:
         raise XferError(f"--resume {point.checkpoint}: trained for robot {infos.get('robot')!r}, not {robot!r}")
+    # the network the checkpoint records; one written before checkpoints recorded it: its run's task
+    network = infos.get("network") or (point.run.read_config()["task"].get("ppo", {}) if point.run is not None else {})
+    differ = [f"ppo.{key}: the checkpoint's {network[key]!r}, this task's {value!r}"
+              for key, value in network_of(request.task).items() if key in network and network[key] != value]
+    if differ:
+        raise XferError(f"--resume {point.checkpoint}: its networks are not this task's ({'; '.join(differ)}); "
+                        "resume with the task it was trained with, or start a new run")
     if point.run is not None and _same_folder(point.run.path, request.run_dir):
         latest = point.run.checkpoints()[-1]
         if latest[0] != point.iteration:

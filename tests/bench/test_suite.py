@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from robomimic_xfer.bench.cell import cell_job, training_groups
@@ -59,6 +61,12 @@ def test_digest_follows_the_content(tmp_path):
     ({"protocol": "nope"}, r"tiny.yaml: protocol: .*no protocol 'nope'; shipped protocols: default, robustness"),
     ({"protocol": {"sweep": {"gravity": [1.0]}}}, r"tiny.yaml: protocol: .*unknown factor\(s\) gravity"),
     ({"engines": ["mujoco"]}, r"tiny.yaml: engines: .*unknown engine\(s\) mujoco; expected some of pybullet \(cells always play in mujoco\)"),
+    *[({"methods": [{"name": name, "retarget": "mask", "policy": "open-loop"}]},
+       rf"tiny.yaml: methods.0.name: Value error, '{re.escape(name)}': names a bench folder, so it must start with a letter or digit")
+      for name in ("..", ".", "a/b", "../../elsewhere", "-", "")],
+    ({"motions": ["trot forward slowly", "../up"]}, r"tiny.yaml: motions: Value error, '\.\./up': names a bench folder"),
+    ({"robots": ["..", "solo8"]}, r"tiny.yaml: robots: Value error, '\.\.': names a bench folder"),
+    ({"robots": ["robots/..yaml"]}, r"tiny.yaml: robots: Value error, '\.': names a bench folder"),
 ])
 def test_bad_suites_are_named(tmp_path, changes, message):
     with pytest.raises(ConfigError, match=message):

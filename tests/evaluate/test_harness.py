@@ -35,6 +35,21 @@ def test_open_loop_baseline_is_deterministic_and_complete(solo8_motion):
     assert metrics["dtw_joint_rad"] <= metrics["joint_rmse_rad"] + 1e-9
 
 
+def test_a_motion_shorter_than_the_pca_window_is_scored_without_pca_distance(tmp_path):
+    """Not the PCA error of a window nobody asked for (or a ValueError, where the store had a longer motion)."""
+    from robomimic_xfer.loaders.ingest import ingest
+    from robomimic_xfer.retarget.pipeline import retarget_many
+    from robomimic_xfer.store import MotionStore
+    from tests.conftest import EXCERPT_FILES, shared_path
+
+    rows = shared_path("saytap_go1_excerpts", EXCERPT_FILES[0]).read_text().splitlines()
+    (tmp_path / "short.csv").write_text("\n".join(rows[:5]) + "\n")
+    store = MotionStore(tmp_path / "store")
+    (motion,) = retarget_many(store, "solo8", "mask", ingest(str(tmp_path / "short.csv"), store).added)
+    result = evaluate_open_loop(store, "solo8", motion.motion_id, SHORT)
+    assert result.metrics["pca_distance"] is None and result.metrics["joint_rmse_rad"] >= 0
+
+
 def test_gains_change_the_result(solo8_motion):
     store, motion_id = solo8_motion
     stiff = evaluate_open_loop(store, "solo8", motion_id, load_protocol(seeds=[0], gain_scales=[1.0]))

@@ -85,6 +85,7 @@ def test_pca_distance_in_projected_space():
     sample = np.array([[[3.0], [4.0], [1.0], [1.0], [9.0]]])
     # window 0: |(3, 4) - (0, 0)| = 5; window 1: 0 -> mean 2.5
     assert metrics.pca_distance(pca, sample, reference) == pytest.approx(2.5)
+    assert metrics.pca_distance(pca, sample[:, :1], reference[:1]) is None  # shorter than one window: no distance
 
 
 def test_dtw_aligns_a_delayed_copy():

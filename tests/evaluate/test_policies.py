@@ -17,7 +17,7 @@ from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate import evaluate_open_loop, evaluate_run, load_protocol
 from robomimic_xfer.evaluate.harness import run_subject
 from robomimic_xfer.evaluate.metrics import METRIC_BY_KEY
-from robomimic_xfer.evaluate.policies import POLICY_FORMATS, load_run_policy
+from robomimic_xfer.evaluate.policies import POLICY_FORMATS, POLICY_INFO, load_run_policy
 from robomimic_xfer.evaluate.recording import record_rollouts
 from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.robots.mjcf import load_sim_model
@@ -65,6 +65,47 @@ def test_policy_formats_refuse_unknown_names_and_missing_files(tiny_run):
     with pytest.raises(XferError, match="policy.onnx: no exported policy"):
         load_run_policy(RunDir(tiny_run), "onnx")
     assert set(POLICY_FORMATS) == {"torchscript", "onnx"}
+
+
+@pytest.mark.parametrize("fmt", ["torchscript", "onnx"])
+def test_a_truncated_random_or_other_robots_policy_is_a_one_line_error(solo8_motion, tiny_run, fmt):
+    import onnx
+
+    store, _ = solo8_motion
+    run = RunDir(tiny_run)
+    path = POLICY_FORMATS[fmt].file(run)
+    good = path.read_bytes()
+    for data in (good[: len(good) // 2], np.random.default_rng(0).bytes(4096), b""):
+        path.write_bytes(data)
+        with pytest.raises(XferError, match=rf"{path.name}: not a policy exported by `xfer train` \("):
+            load_run_policy(run, fmt)
+    path.write_bytes(good)
+    load_run_policy(run, fmt)  # the run's own: it records solo8 and the run's sizes
+    go1 = json.dumps({"robot": "go1", "observation_size": 62, "action_size": 12})  # what go1's exported policy records
+    if fmt == "torchscript":
+        torch.jit.load(str(path)).save(str(path), _extra_files={POLICY_INFO: go1})
+    else:
+        graph = onnx.load(str(path))
+        onnx.helper.set_model_props(graph, {POLICY_INFO: go1})
+        onnx.save(graph, str(path))
+    size = run.read_config()["observation_size"]
+    with pytest.raises(XferError, match=rf"{path.name}: exported for robot 'go1' \(62 observation values, 12 actions\), but this "
+                                        rf"run trains robot 'solo8' \({size} observation values, 8 actions\)"):
+        load_run_policy(run, fmt)
+    outcome = CliRunner().invoke(app, ["eval", str(tiny_run), "--policy", fmt, "--store", str(store.root)])
+    assert outcome.exit_code == 1 and "exported for robot 'go1'" in str(outcome.exception)
+
+
+def test_a_policy_recording_nothing_is_checked_by_its_sizes(tiny_run):
+    """A policy file exported before policies recorded their robot: one step must map the run's observations to its
+    actions."""
+    run = RunDir(tiny_run)
+    size = run.read_config()["observation_size"]
+    for network, message in ((torch.nn.Linear(size + 10, 8), rf"does not take the {size} observation values of this run's task"),
+                             (torch.nn.Linear(size, 12), r"maps one observation to actions of shape \(1, 12\), but robot 'solo8' has 8")):
+        torch.jit.script(network).save(str(run.policy_path))
+        with pytest.raises(XferError, match=rf"policy.pt: {message}"):
+            load_run_policy(run)
 
 
 def test_open_loop_rollouts_export_to_lerobot(solo8_motion, tmp_path):

@@ -42,6 +42,12 @@ def _broken(tmp_path, edit):
         (lambda c: c["lerobot"].update(features=[]), r"broken.yaml: lerobot.features: List should have at least 1 item"),
         (lambda c: c["frame"].update(contact=[0, 3]), r"frame.contact: spans 3 values, expected 4"),
         (lambda c: c.update(formats=["hdf5"]), r"broken.yaml: formats.0: Input should be 'rlds', 'saytap-csv', 'deepmimic' or 'lerobot'"),
+        (lambda c: c.update(fps=True), r"broken.yaml: fps: Input should be a valid number"),  # not 1 fps
+        (lambda c: c.update(fps="50"), r"broken.yaml: fps: Input should be a valid number"),
+        (lambda c: c.update(frame_width=30.0), r"broken.yaml: frame_width: Input should be a valid integer"),
+        (lambda c: c["joints"][0].update(direction=True), r"broken.yaml: joints.0.direction: Input should be a valid integer"),
+        (lambda c: c["joints"][0].update(direction=2), r"broken.yaml: joints.0.direction: Value error, expected 1 or -1, got 2"),
+        (lambda c: c["joints"][0].update(offset="0.8"), r"broken.yaml: joints.0.offset: Input should be a valid number"),
     ],
 )
 def test_broken_card_errors_name_file_and_key(tmp_path, edit, message):

@@ -1,8 +1,10 @@
-"""DeepMimic JSON clips: motion_imitation (Laikago) and AMP for hardware (A1), read from ../shared/data only."""
+"""DeepMimic JSON clips: motion_imitation (Laikago) and AMP for hardware (A1), read from ../shared/data only; bad
+input on clips written here."""
 
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -145,3 +147,37 @@ def test_an_oversized_clip_is_refused_before_it_is_read(tmp_path, store, monkeyp
     path.write_text(json.dumps({"FrameDuration": 0.02, "Frames": [[0.0] * 19] * 10}))
     with pytest.raises(BadInputError, match=r"big.txt: [\d,]+ bytes, expected a JSON clip of at most 100"):
         ingest(str(path), store)
+
+
+def _written(tmp_path, clip) -> str:
+    path = tmp_path / "clip.txt"
+    path.write_text(clip if isinstance(clip, str) else json.dumps(clip))
+    return str(path)
+
+
+STANDING = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 1.0] + [0.0] * 12  # a Laikago frame: base position, xyzw quaternion, joints
+
+
+@pytest.mark.parametrize(("clip", "message"), [
+    ({"FrameDuration": True, "Frames": [STANDING] * 3}, "FrameDuration is true, expected a number"),  # not 1 fps
+    ({"FrameDuration": "0.02", "Frames": [STANDING] * 3}, 'FrameDuration is "0.02", expected a number'),
+    ({"FrameDuration": 1e-9, "Frames": [STANDING] * 3}, "1e+09 frames per second, expected 1-2000"),
+    ({"FrameDuration": 0.02, "Frames": [STANDING, STANDING[:5] + [True] + STANDING[6:]]}, "frame 1, value 5 is true, expected a number"),
+    ({"FrameDuration": 0.02, "Frames": [STANDING, STANDING[:2] + ["0.3"] + STANDING[3:]]}, 'frame 1, value 2 is "0.3", expected a number'),
+    ('{"FrameDuration": 0.02, "Frames": [[%s' % ("9" * 400) + ", 0" * 18 + "]]}", "frame 0, value 0 is an integer beyond a number's range"),
+    ('{"FrameDuration": 0.02, "Frames": [[%s]]}' % ("9" * 5000), "not a readable JSON clip (Exceeds the limit"),
+    ({"FrameDuration": 0.02, "Frames": {"0": STANDING}}, "Frames is an object, expected a list of frames (lists of numbers)"),
+    ({"FrameDuration": 0.02, "Frames": [STANDING, 0.5]}, "frame 1 is a number, expected a list of numbers"),
+    ({"FrameDuration": 0.02, "Frames": [STANDING]}, "a single step (a pose, not a motion), expected at least 2"),
+], ids=["duration-true", "duration-text", "duration-tiny", "value-true", "value-text", "value-huge", "digits-bomb",
+        "frames-mapping", "frame-number", "one-frame"])
+def test_a_clip_is_read_strictly_and_its_errors_say_what_it_holds(tmp_path, store, clip, message):
+    with pytest.raises((BadInputError, IngestError), match=re.escape(message)):
+        ingest(_written(tmp_path, clip), store, dataset="motion_imitation_laikago")
+    assert not store.root.exists() or store.catalog().empty
+
+
+def test_a_clip_of_plain_numbers_ingests(tmp_path, store):
+    path = _written(tmp_path, {"FrameDuration": 0.02, "Frames": [STANDING, [0] * 2 + [0.3, 0, 0, 0, 1] + [0] * 12]})
+    motion = store.load(ingest(path, store, dataset="motion_imitation_laikago").added[0])
+    assert (motion.fps, motion.num_frames) == (50.0, 2)

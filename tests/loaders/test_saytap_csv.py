@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import yaml
@@ -59,8 +61,20 @@ def test_non_finite_value_names_step_and_column(tmp_path, excerpts_dir, store, v
 
 def test_text_in_a_number_column(tmp_path, excerpts_dir, store):
     path = _write(tmp_path, excerpts_dir, lambda lines: lines[:2] + ["x" + lines[2]] + lines[3:])
-    with pytest.raises(IngestError, match=r"edited.csv: row 3: could not convert"):
+    with pytest.raises(IngestError, match=r"edited.csv: row 3, column 1: 'x[-\d.e]+', expected a number"):
         ingest(str(path), store)
+
+
+@pytest.mark.parametrize("value", ["0_1", "1_000.5", "\u0661", "true", "0x1", ""])  # float() reads the first three
+def test_a_cell_is_a_number_only_when_written_as_a_decimal(tmp_path, excerpts_dir, store, value):
+    def poison(lines):
+        cells = lines[3].split(",")
+        cells[20] = value
+        return lines[:3] + [",".join(cells)] + lines[4:]
+
+    with pytest.raises(IngestError, match=re.escape(f"edited.csv: row 4, column 21: {value!r}, expected a number")):
+        ingest(str(_write(tmp_path, excerpts_dir, poison)), store)
+    assert store.catalog().empty
 
 
 def test_empty_file_and_missing_path(tmp_path, store):
@@ -105,7 +119,7 @@ def test_physically_absurd_values_are_refused(tmp_path, excerpts_dir, store, col
 def test_absurd_frame_rates_are_refused(tmp_path, excerpts_dir, store):
     card = yaml.safe_load(card_path("utokyo_saytap").read_text()) | {"fps": 1e300}
     (tmp_path / "card.yaml").write_text(yaml.safe_dump(card))
-    with pytest.raises(IngestError, match=r"1e\+300 frames per second .*expected 1-2000"):
+    with pytest.raises(IngestError, match=r"1e\+300 frames per second, expected 1-2000"):
         ingest(str(excerpts_dir / EXCERPT_FILES[0]), store, dataset=str(tmp_path / "card.yaml"))
 
 

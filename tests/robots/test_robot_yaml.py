@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import re
+import sys
 from pathlib import Path
 
 import pytest
@@ -142,3 +144,93 @@ def test_a_copied_urdf_finds_its_package_meshes_and_a_missing_mesh_is_named(tmp_
     with pytest.raises(ConfigError, match=r"urdf: .*broken.urdf: collision mesh '.*solo12_wing.stl' of link .* not found "
                                           r"\(package:// folders searched: .*share"):
         load_sim_model(broken)
+
+
+def _go1_with(tmp_path: Path, edit, yaml_edit=lambda content: None) -> Path:
+    """A copy of go1 whose URDF is go1's with ``edit`` applied (text -> text), as ``broken.yaml`` and ``broken.urdf``."""
+    from robomimic_xfer.robots.urdf import example_robot_data_urdf
+
+    original = example_robot_data_urdf("go1").path.read_text()
+    changed = edit(original)
+    assert changed != original
+    (tmp_path / "broken.urdf").write_text(changed)
+    content = yaml.safe_load((ROBOTS_DIR / "go1.yaml").read_text()) | {"name": "broken", "urdf": "broken.urdf"}
+    yaml_edit(content)
+    return _write(tmp_path, "broken", content)
+
+
+def _link_value(link: str, attribute: str, value: str):
+    """Set the first ``attribute`` inside link ``link`` (its inertial's mass ``value``, an inertia ``ixx``...)."""
+    return lambda urdf: re.sub(rf'(<link name="{link}">.*?\b{attribute}=")[^"]*', rf"\g<1>{value}", urdf, count=1, flags=re.S)
+
+
+CALF_LIMITS = 'lower="-2.818" upper="-0.888"'  # go1's FR_calf_joint, the first calf joint of its URDF
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (_link_value("trunk", "value", "nan"), r"link 'trunk': <mass value='nan'>: expected a finite number >= 0"),
+    (_link_value("FL_calf", "value", "-1"), r"link 'FL_calf': <mass value='-1'>: expected a finite number >= 0"),
+    (_link_value("FL_calf", "value", "inf"), r"link 'FL_calf': <mass value='inf'>: expected a finite number >= 0"),
+    (_link_value("FL_calf", "ixx", "nan"), r"link 'FL_calf': <inertia ixx='nan'>: expected a finite number"),
+    (lambda u: _link_value("FL_foot", "value", "0")(_link_value("FL_calf", "value", "0")(u)),
+     r"link 'FL_calf' and the links fixed to it \(FL_foot\): no mass, but joint 'FL_calf_joint' moves it"),
+    (lambda u: u.replace(CALF_LIMITS, 'lower="-0.888" upper="-2.818"', 1),
+     r"joint 'FR_calf_joint': <limit lower=-0.888 upper=-2.818>: expected the lower limit below the upper one"),
+    (lambda u: u.replace(CALF_LIMITS, 'lower="-0.888" upper="-0.888"', 1), r"joint 'FR_calf_joint': <limit lower=-0.888 upper=-0.888>"),
+    (lambda u: u.replace('<sphere radius="0.02"/>', '<sphere radius="0"/>', 1), r"link 'FR_foot': <sphere radius='0'>: expected a finite number > 0"),
+    (lambda u: re.sub(r'(<joint name="FL_calf_joint".*?<axis xyz=")[^"]*', r"\g<1>0 0 0", u, count=1, flags=re.S),
+     r"joint 'FL_calf_joint': <axis xyz='0 0 0'>: expected 3 finite numbers not all 0"),
+    (lambda u: re.sub(r'(<joint name="FL_foot_fixed".*?<origin rpy="0 0 0" xyz=")[^"]*', r"\g<1>0 0 0", u, count=1, flags=re.S),
+     r"leg FL \(FL_hip_joint -> FL_thigh_joint -> FL_calf_joint -> FL_foot\) has a shank of 0.00 mm at the neutral pose: "
+     r"expected at least 1 mm"),
+])
+def test_a_urdf_with_impossible_physical_values_is_refused_naming_urdf_yaml_link_and_value(tmp_path, edit, message):
+    path = _go1_with(tmp_path, edit)
+    with pytest.raises(ConfigError, match=rf"broken.yaml: urdf: .*broken.urdf: {message}"):
+        load_morphology(path)
+    shown = runner.invoke(app, ["robots", "check", str(path)])  # was: a MuJoCo traceback, or a wrong mass and exit 0
+    assert shown.exit_code == 1 and isinstance(shown.exception, ConfigError)
+
+
+def test_massless_dummy_links_and_limits_the_yaml_replaces_are_accepted(tmp_path):
+    def dummy_foot_and_inverted_limits(urdf: str) -> str:
+        return _link_value("FL_foot", "value", "0")(urdf).replace(CALF_LIMITS, 'lower="-0.888" upper="-2.818"', 1)
+
+    def replace_limits(content: dict) -> None:
+        content["joint_limits"] = {"joints": {"FR_calf_joint": [-2.818, -0.888]}, "source": "test: the URDF's are swapped"}
+
+    broken = load_sim_model(_go1_with(tmp_path, dummy_foot_and_inverted_limits, replace_limits))
+    go1 = load_morphology("go1")
+    assert broken.morphology.total_mass < go1.total_mass and broken.morphology.joint("FR_calf_joint").lower == -2.818
+    assert float(broken.model.body_subtreemass[1]) == pytest.approx(broken.morphology.total_mass, rel=0.01)
+
+
+def test_a_bad_robot_name_is_explained_in_words_and_cli_errors_keep_their_brackets(tmp_path, monkeypatch, capsys):
+    import robomimic_xfer.cli as cli
+    from robomimic_xfer.store import MotionStore
+
+    path = _write(tmp_path, "bad", _solo8(lambda c: c.update(name="Solo-8")))
+    monkeypatch.setattr(sys, "argv", ["xfer", "robots", "show", str(path)])
+    with pytest.raises(SystemExit) as stopped:
+        cli.main()
+    stderr = capsys.readouterr().err
+    assert stopped.value.code == 1 and "name: Value error, 'Solo-8' is not a robot name: expected lower-case letters, digits and _" in stderr
+
+    def bad_store_name():  # a message with a [...] in it, which rich would take for markup
+        MotionStore(tmp_path / "store").motion_path("raw", "Solo-8", "m")
+
+    monkeypatch.setattr(cli, "app", bad_store_name)
+    with pytest.raises(SystemExit):
+        cli.main()
+    assert "[a-z0-9_]" in capsys.readouterr().err
+
+
+def test_a_leg_without_a_knee_is_refused_not_a_key_error(tmp_path):
+    from robomimic_xfer.robots.urdf import example_robot_data_urdf
+
+    urdf = example_robot_data_urdf("solo8").path.read_text()
+    (tmp_path / "kneeless.urdf").write_text(re.sub(r'(<joint name="FL_KFE".*?<axis xyz=")[^"]*', r"\g<1>1 0 0", urdf, count=1, flags=re.S))
+    path = _write(tmp_path, "kneeless", _solo8(lambda c: c.update(name="kneeless", urdf="kneeless.urdf")))
+    with pytest.raises(ConfigError, match=r"kneeless.yaml: overrides.canonical_joints: a leg needs a hip \(HFE\) and a knee \(KFE\) "
+                                          r"joint about y, derived FL_HFE FL_HFE, FL_KFE FL_HAA"):
+        load_morphology(path)

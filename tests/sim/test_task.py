@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from robomimic_xfer.sim.task import load_task, task_path
+from robomimic_xfer.sim.task import load_task, task_path, with_overrides
 from robomimic_xfer.yaml_config import ConfigError
 
 
@@ -43,6 +43,13 @@ BAD = [
     ("ppo.hidden_dims", [128, -4], r"ppo.hidden_dims.1: Input should be greater than 0"),
     ("ppo.activation", "sparkle", r"ppo.activation: Input should be 'elu', 'selu'"),
     ("ppo.mini_batches", 100000, r"ppo: Value error, mini_batches 100000 is more than the 768 samples of an iteration"),
+    ("ppo.envs", True, r"ppo.envs: Input should be a valid integer"),  # not one copy
+    ("ppo.learning_rate", "0.001", r"ppo.learning_rate: Input should be a valid number"),
+    ("ppo.obs_normalization", "false", r"ppo.obs_normalization: Input should be a valid boolean"),
+    ("control.policy_hz", 0.001, r"control.policy_hz: Input should be greater than or equal to 1"),
+    ("ppo.steps_per_env", 10**8, r"ppo.steps_per_env: Input should be less than or equal to 10000"),
+    ("threads", 100000, r"threads: Input should be less than or equal to 256"),
+    ("randomization.latency_ms", [0, 1e9], r"randomization: Value error, latency_ms: high 1e\+09 is above 500 ms"),
 ]
 
 
@@ -50,6 +57,11 @@ BAD = [
 def test_a_bad_task_value_is_an_error_naming_file_and_key(tmp_path, key, value, message):
     with pytest.raises(ConfigError, match=r"task.yaml: .*" + message):
         load_task(write_task(tmp_path, set_key(key, value)))
+
+
+def test_overrides_are_read_as_strictly(tmp_path):
+    with pytest.raises(ConfigError, match=r"suite.yaml: ppo.envs: Input should be a valid integer"):
+        with_overrides(load_task(), {"ppo.envs": True}, "suite.yaml")
 
 
 def test_a_missing_sigma_is_named(tmp_path):

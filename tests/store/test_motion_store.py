@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import multiprocessing
+import os
 from pathlib import Path
 
 import duckdb
@@ -173,3 +175,23 @@ def test_names_that_would_leave_the_store_are_refused(store, stage, robot, motio
     with pytest.raises(XferError, match=f"{what} '.*': not a valid name"):
         store.motion_path(stage, robot, motion_id)
 
+
+
+@pytest.mark.parametrize(("failing_write", "written"), [(1, "motion"), (2, "catalog")])
+def test_a_full_disk_names_the_parquet_file_being_written(store, monkeypatch, failing_write, written):
+    real_write = atomic.pq.write_table
+    calls = {"n": 0}
+
+    def disk_fills(table, handle, **kwargs):
+        calls["n"] += 1  # writes: motion 1, catalog, ...
+        if calls["n"] == failing_write:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))  # what a write through a handle raises: no file named
+        return real_write(table, handle, **kwargs)
+
+    monkeypatch.setattr(atomic.pq, "write_table", disk_fills)
+    with pytest.raises(OSError) as raised:
+        ingest(None, store)
+    path = Path(raised.value.filename)
+    folder = store.root if written == "catalog" else store.root / "motions" / "stage=raw" / "robot=go1"
+    assert raised.value.errno == errno.ENOSPC and path.parent == folder and path.suffix == ".parquet"
+    assert not list(store.root.rglob("*.tmp"))

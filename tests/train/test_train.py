@@ -186,11 +186,31 @@ def test_a_failed_resume_changes_nothing(tiny_run, solo8_motion):
     wider = TINY.model_copy(update={"observation": TINY.observation.model_copy(update={"reference_frames": 0})})
     with pytest.raises(XferError, match="its networks do not fit this task"):
         train(TrainRequest("solo8", [motion_id], wider, tiny_run, resume=tiny_run), store)
+    tanh = TINY.model_copy(update={"ppo": TINY.ppo.model_copy(update={"activation": "tanh"})})
+    with pytest.raises(XferError, match=r"its networks are not this task's \(ppo.activation: the checkpoint's 'elu', this task's 'tanh'\)"):
+        train(TrainRequest("solo8", [motion_id], tanh, tiny_run, resume=tiny_run), store)
     (tiny_run / "checkpoints" / "model_5.pt").write_bytes(b"\x80\x04not a checkpoint")
     with pytest.raises(XferError, match="not a checkpoint written by `xfer train`"):
         train(TrainRequest("solo8", [motion_id], TINY, tiny_run, resume=tiny_run), store)
     (tiny_run / "checkpoints" / "model_5.pt").unlink()
     assert {path: path.read_bytes() for path in tiny_run.rglob("*") if path.is_file()} == before
+
+
+def test_a_resume_with_another_network_is_refused_naming_both(tiny_run, solo8_motion, tmp_path):
+    store, motion_id = solo8_motion
+    narrower = TINY.model_copy(update={"ppo": TINY.ppo.model_copy(update={"hidden_dims": [64], "obs_normalization": not TINY.ppo.obs_normalization})})
+    loose = tmp_path / "elsewhere" / "model_1.pt"  # a checkpoint outside its run: it records its own network
+    loose.parent.mkdir()
+    loose.write_bytes(RunDir(tiny_run).checkpoint_path(1).read_bytes())
+    with pytest.raises(XferError, match=r"ppo.hidden_dims: the checkpoint's \[128, 128\], this task's \[64\]; ppo.obs_normalization: "):
+        train(TrainRequest("solo8", [motion_id], narrower, tmp_path / "branch", resume=loose), store)
+    old = torch.load(loose, weights_only=True)  # a checkpoint from before checkpoints recorded the network: its run's task
+    del old["infos"]["network"]
+    torch.save(old, RunDir(tiny_run).checkpoint_path(1))
+    tanh = TINY.model_copy(update={"ppo": TINY.ppo.model_copy(update={"activation": "tanh"})})
+    with pytest.raises(XferError, match=r"ppo.activation: the checkpoint's 'elu', this task's 'tanh'"):
+        train(TrainRequest("solo8", [motion_id], tanh, tiny_run, resume=tiny_run), store)
+    assert not (tmp_path / "branch").exists()
 
 
 def test_resume_after_a_kill_redoes_the_lost_iterations_once(tiny_run, solo8_motion, tmp_path):
