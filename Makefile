@@ -63,6 +63,7 @@ leaderboards: $(STAMP)
 
 sample: $(STAMP)
 	$(BIN)/python datasets/build_saytap_sample.py
+	$(BIN)/python datasets/build_saytap_lerobot_sample.py
 
 clean:
 	rm -rf $(VENV) $(STORE)

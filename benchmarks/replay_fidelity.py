@@ -1,6 +1,6 @@
 """Replay fidelity: how closely each way of replaying the Go1 record moves like the recorded Go1, per motion.
 
-The variants of docs/retarget.md ("Processing"), each on the bundled sample's three motions: a grid of PD gain
+The variants of docs/retarget.md ("Processing"), each on every motion of the bundled sample: a grid of PD gain
 scales by velocity-target scales (PD velocity targets = scale x the recorded joint velocities), and iterative
 learning control (ILC) at the robot's own gains and half the velocities, which corrects the PD targets over repeated replays until the simulated joints
 follow the recorded angles (targets += gain x the next frame's joint error, per iteration). Reported per variant and

@@ -2,7 +2,7 @@
 
 The Hugging Face Hub publishes SayTap as the LeRobot dataset ``lerobot/utokyo_saytap``: ``observation.state`` is
 the same 30 recorded values as RLDS ``steps/observation/state``, ``action`` the 12 action values, and each
-episode's task its language instruction. This script writes the bundled RLDS sample's three episodes that way
+episode's task its language instruction. This script writes every episode of the bundled RLDS sample that way
 (without the camera images, which the sample fills with blanks), so ``xfer ingest`` of either copy stores the
 same motions.
 
@@ -12,6 +12,7 @@ Usage: ``python datasets/build_saytap_lerobot_sample.py [--rlds DIR] [--out DIR]
 from __future__ import annotations
 
 import argparse
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,7 @@ FEATURES = {
 }
 README = """# Bundled sample: SayTap (Open X-Embodiment) Go1 episodes, in LeRobot layout (v3.0)
 
-The three episodes of `../../utokyo_saytap_converted_externally_to_rlds` (see `../../README.md` for what is real
+The episodes of `../../utokyo_saytap_converted_externally_to_rlds` (see `../../README.md` for what is real
 and what is filled), written by `datasets/build_saytap_lerobot_sample.py` as the Hugging Face Hub's
 `lerobot/utokyo_saytap` lays them out: `observation.state` (30 recorded values), `action` (12), the language
 instruction as each episode's task; no camera images.
@@ -59,8 +60,12 @@ def main() -> None:
     parser.add_argument("--rlds", type=Path, default=RLDS_SAMPLE)
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
-    count = layout.write_dataset(args.out, fps=50, robot_type="unitree_go1", features=FEATURES,
+    fresh = args.out.with_name(args.out.name + ".new")  # written beside the old sample, which it then replaces
+    shutil.rmtree(fresh, ignore_errors=True)
+    count = layout.write_dataset(fresh, fps=50, robot_type="unitree_go1", features=FEATURES,
                                  episodes=rlds_episodes(args.rlds), extra_files={"README.md": README})
+    shutil.rmtree(args.out, ignore_errors=True)
+    fresh.rename(args.out)
     print(f"{args.out}: {count} episodes")
 
 

@@ -1,7 +1,7 @@
 """Build the bundled SayTap sample: a small RLDS directory made from the real SayTap excerpts.
 
-Reads the three 300-row CSV windows in ``../shared/data/saytap_go1_excerpts`` (real Go1 data from the
-Open X-Embodiment SayTap dataset, CC-BY-4.0) and writes them as three episodes of an RLDS dataset with the
+Reads every 300-row CSV window in ``../shared/data/saytap_go1_excerpts`` (real Go1 data from the Open
+X-Embodiment SayTap dataset, CC-BY-4.0) and writes each as one episode of an RLDS dataset with the
 exact feature spec of ``utokyo_saytap_converted_externally_to_rlds`` 0.1.0, so that ``xfer ingest`` reads the
 sample through the same tensorflow-datasets code path as the real bucket.
 
@@ -21,10 +21,15 @@ HERE = Path(__file__).resolve().parent
 SHARED = HERE.parent.parent / "shared" / "data"
 DATASET_NAME = "utokyo_saytap_converted_externally_to_rlds"
 VERSION = "0.1.0"
-EPISODES = {  # excerpt file -> the episode's language instruction
+EPISODES = {  # excerpt file -> the episode's language instruction, in episode order (the first three were the sample's first)
     "trot_forward_slowly.csv": "trot forward slowly",
     "trot_backward_slowly.csv": "trot backward slowly",
     "bound_forward_slowly.csv": "bound forward slowly",
+    "pace_forward_slowly.csv": "move forward slowly in pacing gait",
+    "pace_backward_slowly.csv": "move backward slowly in pacing gait",
+    "pace_backward_fast.csv": "move backward fast in pacing gait",
+    "trot_in_place.csv": "trot in place",
+    "raise_front_right_leg.csv": "raise your front right leg",
 }
 JOINT_POS = slice(6, 18)
 
@@ -66,8 +71,13 @@ def episode_from_excerpt(csv_path: Path, instruction: str) -> dict:
 
 
 def build(excerpts: Path, features_json: Path, out: Path, episodes: dict[str, str] = EPISODES) -> Path:
-    """Write the sample RLDS dataset under ``out`` (one episode per excerpt file) and return its version directory."""
+    """Write the sample RLDS dataset under ``out`` (one episode per excerpt file) and return its version directory.
+    An excerpt in the folder that ``episodes`` does not name is an error, so the sample holds the whole folder."""
     import tensorflow_datasets as tfds
+
+    unnamed = sorted({path.name for path in excerpts.glob("*.csv")} - set(episodes))
+    if unnamed:
+        raise SystemExit(f"{excerpts}: excerpts without a language instruction in EPISODES: {', '.join(unnamed)}")
 
     features = tfds.features.FeatureConnector.from_json(json.loads(features_json.read_text()))
     examples = [episode_from_excerpt(excerpts / name, text) for name, text in episodes.items()]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import shutil
 from pathlib import Path
 
@@ -14,6 +15,18 @@ from robomimic_xfer.store import MotionStore
 SHARED_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
 LEROBOT_SAMPLE = CARDS_DIR / "saytap_sample" / "lerobot" / "utokyo_saytap"  # the bundled sample, LeRobot v3.0
 EXCERPT_FILES = ("trot_forward_slowly.csv", "trot_backward_slowly.csv", "bound_forward_slowly.csv")
+
+
+def sample_builder():
+    """``datasets/build_saytap_sample.py``, the script that builds the bundled sample, as a module."""
+    spec = importlib.util.spec_from_file_location("build_saytap_sample", Path(__file__).parents[1] / "datasets" / "build_saytap_sample.py")
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    return builder
+
+
+SAMPLE_EPISODES = sample_builder().EPISODES  # the bundled sample's excerpt files -> labels, in episode order
+SAMPLE_LABELS = tuple(SAMPLE_EPISODES.values())
 
 
 def shared_path(*parts: str) -> Path:

@@ -14,6 +14,7 @@ from robomimic_xfer.bench.executors import EXECUTORS
 from robomimic_xfer.cli import app
 from robomimic_xfer.loaders import LOADERS
 from robomimic_xfer.retarget.methods import RETARGET_METHODS
+from tests.conftest import SAMPLE_LABELS
 
 runner = CliRunner()
 VERBS = ("ingest", "motions")
@@ -38,12 +39,13 @@ def test_ingest_the_bundled_sample_then_list_and_filter(tmp_path):
     store = str(tmp_path / "store")
     result = runner.invoke(app, ["ingest", "--store", store])
     assert result.exit_code == 0, result.output
-    assert "3 motion(s) added" in result.output
+    assert f"{len(SAMPLE_LABELS)} motion(s) added" in result.output
     listed = runner.invoke(app, ["motions", "--store", store, "--json"])
     rows = [json.loads(line) for line in listed.output.splitlines()]
-    assert {row["label"] for row in rows} == {"trot forward slowly", "trot backward slowly", "bound forward slowly"}
+    assert {row["label"] for row in rows} == set(SAMPLE_LABELS)
     assert "0 motion(s)" in runner.invoke(app, ["motions", "--store", store, "--robot", "solo8"]).output
-    assert "3 motion(s)" in runner.invoke(app, ["motions", "--store", store, "--stage", "raw", "--source", "utokyo_saytap"]).output
+    filtered = runner.invoke(app, ["motions", "--store", store, "--stage", "raw", "--source", "utokyo_saytap"]).output
+    assert f"{len(SAMPLE_LABELS)} motion(s)" in filtered
 
 
 def test_store_from_environment_and_errors_exit_non_zero(tmp_path):

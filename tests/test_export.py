@@ -16,6 +16,7 @@ from robomimic_xfer.export import export_motions
 from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.loaders.lerobot import CARD_FILE
 from robomimic_xfer.store import MotionStore
+from tests.conftest import SAMPLE_LABELS
 
 QUATERNION_TOLERANCE = 1e-12  # ingest renormalises base quaternions, which moves them by a few ulps
 
@@ -33,9 +34,9 @@ def assert_same_columns(original, again) -> None:
 @pytest.mark.parametrize("version", layout.WRITABLE_VERSIONS)
 def test_round_trip_keeps_every_canonical_column(lerobot_retargeted, tmp_path, version):
     out = tmp_path / "export"
-    assert export_motions(lerobot_retargeted, "solo8", out, version=version) == 3
+    assert export_motions(lerobot_retargeted, "solo8", out, version=version) == len(SAMPLE_LABELS)
     info = json.loads((out / layout.INFO).read_text())
-    assert info["codebase_version"] == version and info["robot_type"] == "solo8" and info["total_frames"] == 900
+    assert info["codebase_version"] == version and info["robot_type"] == "solo8" and info["total_frames"] == 300 * len(SAMPLE_LABELS)
     assert info["features"]["action"]["names"][0] == "FL_HFE.target"
     assert load_card(str(out / CARD_FILE)).licence == "CC-BY-4.0"
     assert "SayTap: Language to Quadrupedal Locomotion" in (out / "README.md").read_text()
@@ -76,8 +77,8 @@ def test_cli_export_then_ingest(lerobot_retargeted, tmp_path):
     out = tmp_path / "lerobot"
     result = runner.invoke(app, ["export", str(out), "--robot", "solo8", "--store", str(lerobot_retargeted.root), "--version", "v2.1"])
     assert result.exit_code == 0, result.output
-    assert "wrote 3 episode(s)" in result.output and (out / "meta" / "episodes.jsonl").is_file()
+    assert f"wrote {len(SAMPLE_LABELS)} episode(s)" in result.output and (out / "meta" / "episodes.jsonl").is_file()
     again = runner.invoke(app, ["export", str(out), "--robot", "solo8", "--store", str(lerobot_retargeted.root)])
     assert again.exit_code == 1 and "exists and is not an empty folder" in str(again.exception)
     ingested = runner.invoke(app, ["ingest", "--from", str(out), "--store", str(tmp_path / "store")])
-    assert ingested.exit_code == 0 and "3 motion(s) added" in ingested.output
+    assert ingested.exit_code == 0 and f"{len(SAMPLE_LABELS)} motion(s) added" in ingested.output

@@ -18,7 +18,7 @@ import pytest
 
 from robomimic_xfer import lerobot_layout as layout
 from robomimic_xfer.export import export_motions
-from tests.conftest import LEROBOT_SAMPLE
+from tests.conftest import LEROBOT_SAMPLE, SAMPLE_LABELS
 
 LEROBOT_CHECK = Path(sys.prefix) / "lerobot-check"
 STUBS = Path(__file__).resolve().parent / "lerobot_check" / "stubs"
@@ -48,7 +48,7 @@ def read_with_lerobot(root: Path, *indices: int) -> dict:
 
 def test_lerobot_loads_the_bundled_sample():
     read = read_with_lerobot(LEROBOT_SAMPLE, 0, 301)
-    assert (read["episodes"], read["frames"], read["fps"]) == (3, 900, 50)
+    assert (read["episodes"], read["frames"], read["fps"]) == (len(SAMPLE_LABELS), 300 * len(SAMPLE_LABELS), 50)
     episodes = list(layout.iter_episodes(LEROBOT_SAMPLE, ["observation.state"]))
     np.testing.assert_allclose(read["rows"][1]["observation.state"], episodes[1].columns["observation.state"][1], rtol=1e-6)
     assert read["rows"][1]["task"] == "trot backward slowly" and read["rows"][1]["frame_index"] == 1
@@ -58,7 +58,7 @@ def test_lerobot_loads_an_export_of_retargeted_motions(lerobot_retargeted, tmp_p
     out = tmp_path / "export"
     export_motions(lerobot_retargeted, "solo8", out)
     read = read_with_lerobot(out, 650)
-    assert (read["episodes"], read["frames"]) == (3, 900)
+    assert (read["episodes"], read["frames"]) == (len(SAMPLE_LABELS), 300 * len(SAMPLE_LABELS))
     (episode,) = [e for e in layout.iter_episodes(out, ["action", "observation.base_quat"]) if e.task == read["rows"][0]["task"]]
     np.testing.assert_allclose(read["rows"][0]["action"], episode.columns["action"][50])
     np.testing.assert_allclose(read["rows"][0]["observation.base_quat"], episode.columns["observation.base_quat"][50])

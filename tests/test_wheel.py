@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from robomimic_xfer.bench.suite import LEADERBOARDS_DIR, load_suite
+from tests.conftest import SAMPLE_LABELS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -41,7 +42,7 @@ def test_the_wheel_works_from_an_empty_folder(installed, tmp_path):
     robots = run([str(installed / "xfer"), "robots", "list"], tmp_path, env)
     assert all(name in robots.stdout for name in ("solo8", "anymal_c", "go1"))
     ingested = run([str(installed / "xfer"), "ingest", "--store", "store"], tmp_path, env)
-    assert "3 motion(s) added" in ingested.stdout
+    assert f"{len(SAMPLE_LABELS)} motion(s) added" in ingested.stdout
     retargeted = run([str(installed / "xfer"), "retarget", "--robot", "solo8", "--store", "store"], tmp_path, env)
     assert "saytap-solo8-mask-trot-forward-slowly" in retargeted.stdout
     checked = run([str(installed / "xfer"), "bench", "smoke", "--check"], tmp_path, env)

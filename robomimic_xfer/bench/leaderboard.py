@@ -183,13 +183,16 @@ def _robustness_notes(protocol: dict, entries: list[dict]) -> list[str]:
 
 
 def _replay_note(replay: dict | None) -> str:
-    """The source replay's fidelity (simulated against recorded forward velocity and, where recorded, pitch rate
-    against the gyro), and its flags when it fails."""
+    """The source replay's fidelity (simulated against recorded forward velocity and, where recorded, the gyro's
+    rates), and its flags when it fails."""
     if not replay or "forward_correlation" not in replay:
         return ""
     note = (f" Source replay: forward velocity {replay['simulated_forward_mps']:+.3f} m/s simulated against "
             f"{replay['recorded_forward_mps']:+.3f} recorded, correlation {replay['forward_correlation']:.2f}.")
-    if "pitch_rate_correlation" in replay:
+    if "roll_rate_correlation" in replay:
+        note += (f" Roll, pitch and yaw rates against the recorded gyro: correlation {replay['roll_rate_correlation']:.2f}, "
+                 f"{replay['pitch_rate_correlation']:.2f}, {replay['yaw_rate_correlation']:.2f}.")
+    elif "pitch_rate_correlation" in replay:  # a result written before roll and yaw were compared
         note += f" Pitch rate against the recorded gyro: correlation {replay['pitch_rate_correlation']:.2f}."
     if "scaled_forward_mps" in replay:
         note += f" Scaled by leg length to this robot, the recorded speed is {replay['scaled_forward_mps']:+.3f} m/s."

@@ -59,8 +59,8 @@ def processed_motion(store: MotionStore, motion_id: str) -> Motion:
 
 def source_replay(store: MotionStore, motion_id: str) -> dict | None:
     """The quality record of the open-loop source replay ``motion_id`` descends from (its processed ancestor, or
-    itself when processed): recorded and simulated forward velocity, their correlation, the pitch rate's correlation
-    with the recorded gyro, flags; None for raw ones.
+    itself when processed): recorded and simulated forward velocity, their correlation, the roll, pitch and yaw
+    rates' correlations with the recorded gyro, the mean yaw rates, flags; None for raw ones.
     With a recorded velocity it also gives ``scaled_forward_mps``, the recorded speed times the leg-length ratio
     of ``motion_id``'s robot to the source robot: the speed a transfer of the same gait should reach."""
     row = store.row(motion_id)
@@ -70,7 +70,8 @@ def source_replay(store: MotionStore, motion_id: str) -> dict | None:
     if row["stage"] != "processed":
         return None
     quality = json.loads(row["quality"])
-    keys = ("recorded_forward_mps", "simulated_forward_mps", "forward_correlation", "pitch_rate_correlation")
+    keys = ("recorded_forward_mps", "simulated_forward_mps", "forward_correlation", "roll_rate_correlation", "pitch_rate_correlation",
+            "yaw_rate_correlation", "recorded_yaw_rate", "simulated_yaw_rate")
     replay = {"motion_id": row["motion_id"], **{key: quality[key] for key in keys if key in quality}, "flags": flags(quality)}
     if "recorded_forward_mps" in replay:
         ratio = leg_length(load_morphology(target_robot)) / leg_length(load_morphology(row["robot"]))

@@ -2,7 +2,7 @@
 
 The result is the paper's 38 columns (base linear and angular velocity as recorded, 12 joint angles and velocities,
 base orientation, 4 foot contacts) plus base position: a ``processed`` motion whose quality record compares the
-simulated forward velocity with the recorded one and flags falls and sliding feet.
+simulated base velocity and rates with the recorded ones (retarget/quality.py) and flags falls and sliding feet.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ HOLD_S = 2.0
 # SayTap sample (docs/retarget.md, `benchmarks/replay_fidelity.py`): with the whole recorded velocities the Go1 falls
 # in the bound; half of them with gains x 1.5 follows what the record measured best (the base gyro's pitch rate:
 # correlation 0.65 / 0.69 / 0.90 for the two trots and the bound, against 0.61 / 0.71 / 0.63 at the robot's own
-# gains; the recorded angles within 0.056-0.090 rad against 0.064-0.112; no non-foot floor contact).
+# gains, with the simulated rate smoothed as it was then; the recorded angles within 0.056-0.090 rad against
+# 0.064-0.112; no non-foot floor contact).
 VELOCITY_TARGET_SCALE = 0.5
 GAIN_SCALE = 1.5
 

@@ -9,14 +9,19 @@ from ..motion import Motion
 
 def process_table(motions: list[Motion]) -> Table:
     table = Table(title="processed: open-loop replay on the source robot")
-    for column in ("motion", "recorded fwd (m/s)", "simulated fwd (m/s)", "correlation", "pitch-rate corr. (gyro)", "non-foot contact", "foot slide (m/s)", "flags"):
+    table.add_column("motion", no_wrap=True)
+    for column in ("recorded fwd (m/s)", "simulated fwd (m/s)", "correlation", "roll / pitch / yaw-rate corr. (gyro)",
+                   "yaw rate rec. / sim. (rad/s)", "non-foot contact", "foot slide (m/s)", "flags"):
         table.add_column(column)
+    nan = float("nan")
     for motion in motions:
         q = motion.quality
         table.add_row(
-            motion.motion_id, f"{q.get('recorded_forward_mps', float('nan')):+.3f}", f"{q.get('simulated_forward_mps', float('nan')):+.3f}",
-            f"{q.get('forward_correlation', float('nan')):.2f}", f"{q.get('pitch_rate_correlation', float('nan')):.2f}", f"{100 * q['nonfoot_contact_fraction']:.1f} %",
-            f"{q['foot_slide_mps']:.3f}", ", ".join(q["flags"]) or "-",
+            motion.motion_id, f"{q.get('recorded_forward_mps', nan):+.3f}", f"{q.get('simulated_forward_mps', nan):+.3f}",
+            f"{q.get('forward_correlation', nan):.2f}",
+            " / ".join(f"{q.get(f'{axis}_rate_correlation', nan):+.2f}" for axis in ("roll", "pitch", "yaw")),
+            f"{q.get('recorded_yaw_rate', nan):+.3f} / {q.get('simulated_yaw_rate', nan):+.3f}",
+            f"{100 * q['nonfoot_contact_fraction']:.1f} %", f"{q['foot_slide_mps']:.3f}", ", ".join(q["flags"]) or "-",
         )
     return table
 

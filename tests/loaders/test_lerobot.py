@@ -19,7 +19,7 @@ from robomimic_xfer.errors import BadInputError
 from robomimic_xfer.loaders.ingest import IngestError, ingest
 from robomimic_xfer.loaders import detect_format
 from robomimic_xfer.store import MotionStore
-from tests.conftest import LEROBOT_SAMPLE
+from tests.conftest import LEROBOT_SAMPLE, SAMPLE_LABELS
 
 DATA_FILE = "data/chunk-000/file-000.parquet"
 
@@ -46,7 +46,7 @@ def test_the_lerobot_sample_gives_the_motions_of_the_rlds_sample(tmp_path):
     ingest(None, rlds_store)
     assert detect_format(str(LEROBOT_SAMPLE)) == "lerobot"
     report = ingest(str(LEROBOT_SAMPLE), lerobot_store)
-    assert len(report.added) == 3 and hashes(lerobot_store) == hashes(rlds_store)
+    assert len(report.added) == len(SAMPLE_LABELS) and hashes(lerobot_store) == hashes(rlds_store)
     motion = lerobot_store.load(report.added[0])
     assert (motion.label, motion.fps, motion.num_frames, motion.licence) == ("trot forward slowly", 50.0, 300, "CC-BY-4.0")
 
@@ -70,7 +70,7 @@ def test_episodes_spread_over_several_data_files_are_found(tmp_path, monkeypatch
     features = {"observation.state": layout.Feature("float32", 30)}
     episodes = [layout.Episode(e.task, {"observation.state": e.columns["observation.state"]}) for e in sample_episodes()]
     layout.write_dataset(out, fps=50, robot_type="unitree_go1", features=features, episodes=episodes)
-    assert len(list((out / "data").glob("*/*.parquet"))) == 3
+    assert len(list((out / "data").glob("*/*.parquet"))) == len(SAMPLE_LABELS)
     store = MotionStore(tmp_path / "s")
     ingest(str(out), store)
     reference = MotionStore(tmp_path / "r")
@@ -129,8 +129,8 @@ def test_a_feature_the_card_names_but_the_data_lacks_is_an_error(lerobot_copy, s
 def test_a_ragged_episode_is_skipped_with_skip_bad(lerobot_copy, store):
     _rewrite_data(lerobot_copy, lambda t: t.filter(pa.compute.not_equal(t.column("index"), 450)))  # a hole in episode 1
     report = ingest(str(lerobot_copy), store, fmt="lerobot", skip_bad=True)
-    assert len(report.added) == 2 and len(report.bad) == 1 and "episode 1" in str(report.bad[0])
-    assert sorted(store.catalog()["label"]) == ["bound forward slowly", "trot forward slowly"]
+    assert len(report.added) == len(SAMPLE_LABELS) - 1 and len(report.bad) == 1 and "episode 1" in str(report.bad[0])
+    assert sorted(store.catalog()["label"]) == sorted(set(SAMPLE_LABELS) - {"trot backward slowly"})
 
 
 def test_write_refuses_a_folder_with_content_and_leaves_nothing_on_failure(tmp_path, monkeypatch):
@@ -151,13 +151,85 @@ def test_write_refuses_a_folder_with_content_and_leaves_nothing_on_failure(tmp_p
     assert sorted(p.name for p in tmp_path.iterdir()) == ["occupied"]  # no half-written dataset, no temporary folder
 
 
+@pytest.mark.parametrize("version", layout.WRITABLE_VERSIONS)
+def test_a_full_disk_names_the_lerobot_file_being_written(tmp_path, monkeypatch, version):
+    def full_disk(table, where, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")  # as a write through a handle raises it: no file name
+
+    monkeypatch.setattr(layout.pq, "write_table", full_disk)
+    features = {"observation.state": layout.Feature("float32", 30)}
+    episodes = [layout.Episode(e.task, {"observation.state": e.columns["observation.state"]}) for e in sample_episodes()[:2]]
+    with pytest.raises(OSError) as info:
+        layout.write_dataset(tmp_path / "new", fps=50, robot_type="go1", features=features, episodes=episodes, version=version)
+    assert info.value.errno == errno.ENOSPC and info.value.filename.endswith(".parquet") and "/data/chunk-000/" in info.value.filename
+    assert list(tmp_path.iterdir()) == []  # nothing half-written left
+
+
 def test_stats_and_episode_metadata_describe_the_frames():
     info = json.loads((LEROBOT_SAMPLE / layout.INFO).read_text())
-    assert (info["total_episodes"], info["total_frames"], info["fps"]) == (3, 900, 50)
+    n = len(SAMPLE_LABELS)
+    assert (info["total_episodes"], info["total_frames"], info["fps"]) == (n, 300 * n, 50)
     stats = json.loads((LEROBOT_SAMPLE / "meta/stats.json").read_text())
     states = np.vstack([e.columns["observation.state"] for e in sample_episodes()]).astype(np.float64)
     np.testing.assert_allclose(stats["observation.state"]["mean"], states.mean(0), rtol=1e-6, atol=1e-9)
-    assert stats["observation.state"]["count"] == [900]
+    assert stats["observation.state"]["count"] == [300 * n]
     episodes = pq.read_table(LEROBOT_SAMPLE / "meta/episodes/chunk-000/file-000.parquet").to_pylist()
     assert [(e["dataset_from_index"], e["dataset_to_index"], e["tasks"]) for e in episodes] == [
-        (0, 300, ["trot forward slowly"]), (300, 600, ["trot backward slowly"]), (600, 900, ["bound forward slowly"])]
+        (300 * i, 300 * (i + 1), [label]) for i, label in enumerate(SAMPLE_LABELS)]
+
+
+def _edit_info(root: Path, text: str | None = None, **changes) -> None:
+    """Replace keys of meta/info.json (or, with ``text``, the raw text of ``"fps": 50``)."""
+    path = root / layout.INFO
+    info = json.loads(path.read_text()) | changes
+    path.write_text(json.dumps(info) if text is None else json.dumps(info).replace('"fps": 50', text))
+
+
+def _rewrite_column(root: Path, name: str, values: pa.Array) -> None:
+    _rewrite_data(root, lambda t: t.set_column(t.column_names.index(name), name, values))
+
+
+@pytest.mark.parametrize(
+    ("damage", "message"),
+    [
+        (lambda root: _edit_info(root, fps=True), "meta/info.json: fps is true, expected a number"),  # not 1 fps
+        (lambda root: _edit_info(root, fps="50"), 'meta/info.json: fps is "50", expected a number'),
+        (lambda root: _edit_info(root, fps=0), "meta/info.json: 0 frames per second, expected 1-2000"),  # was ZeroDivisionError
+        (lambda root: _edit_info(root, fps=-0.0), "meta/info.json: -0 frames per second, expected 1-2000"),
+        (lambda root: _edit_info(root, text='"fps": ' + "9" * 400), "meta/info.json: fps is an integer beyond a number's range"),
+        (lambda root: _edit_info(root, text='"fps": 1e400'), "meta/info.json: inf frames per second, expected 1-2000"),
+        (lambda root: _edit_info(root, fps=25),  # the frames are 0.02 s apart: stored at 25 fps they would play at half speed
+         "episode 0: timestamps advance 0.02 s a frame, but fps 25 means 0.04 s; expected them to agree within 1%"),
+        (lambda root: _edit_info(root, features=json.loads((root / layout.INFO).read_text())["features"]
+                                 | {"observation.state": {"dtype": "float32", "shape": [True]}}),
+         "meta/info.json: features.observation.state.shape is true, expected a whole number"),
+        (lambda root: _rewrite_column(root, "observation.state", pa.array([[str(v) for v in row] for row in _state_rows(
+            pq.read_table(root / DATA_FILE))], pa.list_(pa.string()))), "episode 0: observation.state holds non-numeric values, expected numbers"),
+        (lambda root: _rewrite_column(root, "observation.state", pa.array([[v > 0 for v in row] for row in _state_rows(
+            pq.read_table(root / DATA_FILE))], pa.list_(pa.bool_()))), "episode 0: observation.state holds boolean values, expected numbers"),
+    ],
+    ids=["fps-true", "fps-text", "fps-0", "fps-minus-0", "fps-400-digits", "fps-inf", "fps-vs-timestamps", "shape-true",
+         "text-column", "bool-column"],
+)
+def test_numbers_are_read_strictly_and_fps_must_match_the_timestamps(lerobot_copy, store, damage, message):
+    damage(lerobot_copy)
+    with pytest.raises((BadInputError, IngestError), match=re.escape(message)):
+        ingest(str(lerobot_copy), store, fmt="lerobot")
+    assert not store.root.exists() or store.catalog().empty
+
+
+def test_episode_metadata_must_hold_whole_numbers(lerobot_copy, store):
+    path = lerobot_copy / "meta/episodes/chunk-000/file-000.parquet"
+    table = pq.read_table(path)
+    pq.write_table(table.set_column(table.column_names.index("length"), "length", pc.cast(table.column("length"), pa.string())), path)
+    with pytest.raises(BadInputError, match=re.escape("meta: episode metadata length holds non-numeric values, expected whole numbers")):
+        ingest(str(lerobot_copy), store, fmt="lerobot")
+
+
+def test_a_dataset_at_another_frame_rate_keeps_it(tmp_path, store):
+    out = tmp_path / "at25"
+    features = {"observation.state": layout.Feature("float32", 30)}
+    episodes = [layout.Episode(e.task, {"observation.state": e.columns["observation.state"]}) for e in sample_episodes()[:1]]
+    layout.write_dataset(out, fps=25, robot_type="unitree_go1", features=features, episodes=episodes)
+    motion = store.load(ingest(str(out), store).added[0])
+    assert (motion.fps, motion.num_frames) == (25.0, 300)

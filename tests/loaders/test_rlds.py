@@ -12,7 +12,7 @@ from robomimic_xfer.loaders.card import load_card
 from robomimic_xfer.errors import BadInputError
 from robomimic_xfer.loaders.ingest import SAMPLE_LOCATION, IngestError, ingest
 from robomimic_xfer.loaders import rlds
-from tests.conftest import EXCERPT_FILES, shared_path
+from tests.conftest import EXCERPT_FILES, SAMPLE_EPISODES, SAMPLE_LABELS, sample_builder, shared_path
 
 DEFAULT_POSE = np.array([0.0, 0.8, -1.7] * 4)
 SHARD = "utokyo_saytap_converted_externally_to_rlds-train.tfrecord-00000-of-00001"
@@ -24,8 +24,9 @@ def sample_motions():
     return list(rlds.iter_episodes(str(SAMPLE_LOCATION), card))
 
 
-def test_sample_has_three_labelled_go1_episodes(sample_motions):
-    assert [m.label for m in sample_motions] == ["trot forward slowly", "trot backward slowly", "bound forward slowly"]
+def test_sample_has_every_excerpt_as_a_labelled_go1_episode(sample_motions):
+    assert [m.label for m in sample_motions] == list(SAMPLE_LABELS)
+    assert SAMPLE_LABELS[:3] == ("trot forward slowly", "trot backward slowly", "bound forward slowly")  # the first sample's
     for motion in sample_motions:
         assert (motion.robot, motion.stage, motion.fps, motion.num_frames) == ("go1", "raw", 50.0, 300)
         assert motion.provenance.source_episode.startswith("train/")
@@ -42,6 +43,18 @@ def test_joint_angles_are_absolute_and_match_the_recorded_excerpt(sample_motions
     np.testing.assert_allclose(motion.field("joint_vel"), recorded[:, 18:30], atol=1e-6)
     np.testing.assert_allclose(motion.field("base_lin_vel"), recorded[:, 0:3], atol=1e-6)
     np.testing.assert_allclose(motion.field("base_ang_vel"), recorded[:, 3:6], atol=1e-6)
+
+
+def test_the_sample_holds_every_real_excerpt_as_recorded(sample_motions):
+    """Every CSV of ../shared/data/saytap_go1_excerpts is an episode of the sample, with its recorded values."""
+    excerpts = shared_path("saytap_go1_excerpts")
+    assert sorted(path.name for path in excerpts.glob("*.csv")) == sorted(SAMPLE_EPISODES)
+    for motion in sample_motions:
+        name = motion.provenance.params["rlds_file_path"].removeprefix("saytap_go1_excerpts/")
+        recorded = np.loadtxt(excerpts / name, delimiter=",", dtype=np.float32)
+        assert motion.label == SAMPLE_EPISODES[name]
+        np.testing.assert_allclose(motion.field("joint_pos"), recorded[:, 6:18] + DEFAULT_POSE, atol=1e-6)
+        np.testing.assert_allclose(motion.field("base_ang_vel"), recorded[:, 3:6], atol=1e-6)
 
 
 def test_trotting_forward_and_backward_have_the_recorded_mean_speed(sample_motions):
@@ -67,7 +80,7 @@ def test_wrong_frame_width_is_reported_per_episode():
 def test_truncated_shard_is_named_and_nothing_is_stored(sample_copy, store):
     shard = sample_copy / SHARD
     data = shard.read_bytes()
-    shard.write_bytes(data[: int(len(data) * 0.6)])
+    shard.write_bytes(data[: int(len(data) * 1.6 / len(SAMPLE_LABELS))])  # the episodes are about the same size: 1.6 of them
     with pytest.raises(IngestError, match="corrupt or truncated tfrecord shard") as info:
         ingest(str(sample_copy), store)
     assert SHARD in str(info.value)
@@ -77,7 +90,7 @@ def test_truncated_shard_is_named_and_nothing_is_stored(sample_copy, store):
 def test_skip_bad_keeps_the_episodes_before_a_truncation(sample_copy, store):
     shard = sample_copy / SHARD
     data = shard.read_bytes()
-    shard.write_bytes(data[: int(len(data) * 0.6)])
+    shard.write_bytes(data[: int(len(data) * 1.6 / len(SAMPLE_LABELS))])  # the episodes are about the same size: 1.6 of them
     report = ingest(str(sample_copy), store, skip_bad=True)
     assert len(report.added) == 1 and len(report.bad) == 1
     assert list(store.catalog()["label"]) == ["trot forward slowly"]
@@ -104,11 +117,7 @@ def test_not_an_rlds_directory(tmp_path, store):
 @pytest.fixture(scope="module")
 def bad_rlds(tmp_path_factory) -> Path:
     """An RLDS directory built like the sample: a good episode, one with a NaN, one with no steps."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("build_sample", Path(__file__).parents[2] / "datasets" / "build_saytap_sample.py")
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
+    builder = sample_builder()
     excerpts = tmp_path_factory.mktemp("excerpts")
     rows = shared_path("saytap_go1_excerpts", EXCERPT_FILES[0]).read_text().splitlines()
     (excerpts / "good.csv").write_text("\n".join(rows[:40]))

@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
 
-from robomimic_xfer.canonical import LEGS
+from robomimic_xfer.canonical import LEGS, MIRRORED_LEGS
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.ik import leg_length
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_many, source_replay
 from robomimic_xfer.retarget.playback import Playback
+from robomimic_xfer.retarget.process import process_motion
 from robomimic_xfer.retarget.quality import MIN_FORWARD_CORRELATION, MIN_PITCH_RATE_CORRELATION, flags, replay_agreement
 from robomimic_xfer.robots import load_morphology
+from robomimic_xfer.robots.mjcf import load_sim_model
 from tests.retarget.conftest import by_label
 
 
@@ -38,23 +42,57 @@ def test_every_replay_pitches_with_the_recorded_gyro(processed_store, label):
     assert by_label(processed_store, label).quality["pitch_rate_correlation"] > 0.6
 
 
-def test_replay_agreement_compares_the_recorded_gyro_with_the_simulated_pitch_rate():
+def constructed_playback(ang_vel: np.ndarray, lin_vel=(0.3, 0.0, 0.0)) -> Playback:
+    frames = len(ang_vel)
+    zeros = np.zeros((frames, 3))
+    return Playback(base_pos=zeros, base_quat=np.tile([1.0, 0, 0, 0], (frames, 1)), base_lin_vel=zeros + lin_vel,
+                    base_ang_vel=ang_vel, joint_pos=np.zeros((frames, 8)), feet_pos=np.zeros((frames, 4, 3)),
+                    contacts=np.ones((frames, 4), bool), nonfoot=np.zeros(frames, bool), standing_height=0.25)
+
+
+@pytest.mark.parametrize(("axis", "index"), [("roll", 0), ("pitch", 1), ("yaw", 2)])
+def test_replay_agreement_compares_each_gyro_axis_with_the_simulated_rate(axis, index):
     fps, frames = 50.0, 200
-    t = np.arange(frames) / fps
-    pitch_rate = np.sin(2 * np.pi * 2.0 * t)
-    recorded = pd.DataFrame({"base_lin_vel_x": 0.3 + 0.1 * pitch_rate, "base_ang_vel_y": pitch_rate})
-    def playback(pitch: np.ndarray) -> Playback:
-        zeros = np.zeros((frames, 3))
-        return Playback(base_pos=zeros, base_quat=np.tile([1.0, 0, 0, 0], (frames, 1)), base_lin_vel=zeros + [0.3, 0, 0],
-                        base_ang_vel=np.stack([0 * pitch, pitch, 0 * pitch], axis=1), joint_pos=np.zeros((frames, 8)),
-                        feet_pos=np.zeros((frames, 4, 3)), contacts=np.ones((frames, 4), bool), nonfoot=np.zeros(frames, bool),
-                        standing_height=0.25)
-    in_phase, opposed = replay_agreement(recorded, playback(pitch_rate), fps), replay_agreement(recorded, playback(-pitch_rate), fps)
-    assert in_phase["pitch_rate_correlation"] > 0.95 and opposed["pitch_rate_correlation"] < -0.95
+    rate = np.sin(2 * np.pi * 2.0 * np.arange(frames) / fps)
+    recorded = pd.DataFrame({"base_lin_vel_x": 0.3 + 0.1 * rate, "base_lin_vel_y": 0.05 + 0 * rate,
+                             **{f"base_ang_vel_{c}": rate if i == index else 0.1 * np.cos(rate * 7) for i, c in enumerate("xyz")}})
+    def along(signal: np.ndarray) -> np.ndarray:
+        ang_vel = np.zeros((frames, 3))
+        ang_vel[:, index] = signal
+        return ang_vel
+    in_phase = replay_agreement(recorded, constructed_playback(along(rate)), fps)
+    opposed = replay_agreement(recorded, constructed_playback(along(-rate)), fps)
+    assert in_phase[f"{axis}_rate_correlation"] > 0.95 and opposed[f"{axis}_rate_correlation"] < -0.95
     assert in_phase["forward_correlation"] == 0.0  # a constant simulated speed correlates with nothing
     assert in_phase["simulated_forward_mps"] == pytest.approx(0.3) and in_phase["recorded_forward_mps"] == pytest.approx(0.3, abs=0.01)
-    assert replay_agreement(recorded[["base_lin_vel_x"]], playback(pitch_rate), fps).keys() == {
-        "recorded_forward_mps", "simulated_forward_mps", "forward_correlation"}  # no gyro recorded: no pitch figure
+    assert in_phase["recorded_lateral_mps"] == pytest.approx(0.05) and in_phase["simulated_lateral_mps"] == 0.0
+    assert replay_agreement(recorded[["base_lin_vel_x"]], constructed_playback(along(rate)), fps).keys() == {
+        "recorded_forward_mps", "simulated_forward_mps", "forward_correlation"}  # no gyro recorded: no rate figures
+
+
+def test_a_replay_that_turns_where_the_record_does_not_drifts_in_heading():
+    fps, frames = 50.0, 200
+    recorded = pd.DataFrame({f"base_ang_vel_{c}": np.zeros(frames) for c in "xyz"})
+    turning = np.zeros((frames, 3))
+    turning[:, 2] = 0.15  # rad/s: 30 degrees over the 3.5 s after the first second
+    agreement = replay_agreement(recorded, constructed_playback(turning), fps)
+    assert agreement["simulated_yaw_rate"] == pytest.approx(0.15) and agreement["recorded_yaw_rate"] == 0.0
+    yaw_rates = ("recorded_yaw_rate", "simulated_yaw_rate")  # (constant rates correlate with nothing: other flags)
+    assert flags({key: agreement[key] for key in yaw_rates}) == ["heading_drift"]
+    assert flags({key: replay_agreement(recorded, constructed_playback(turning / 2), fps)[key] for key in yaw_rates}) == []
+
+
+@pytest.mark.parametrize("label", ["move backward slowly in pacing gait", "move backward fast in pacing gait"])
+def test_the_cards_leg_order_rolls_with_the_recorded_gyro_and_its_mirror_against_it(processed_store, label):
+    """The card reads FL, FR, RL, RR (Unitree's SDK orders its motors FR, FL, RR, RL): replayed with the card's
+    order, the real backward paces roll with the recorded gyro; with left and right swapped, against it."""
+    processed = by_label(processed_store, label)
+    raw = processed_store.load(processed.provenance.parent_id)
+    columns = {c: c[:-6] + MIRRORED_LEGS[c[-6:-4]] + c[-4:] for c in raw.frames.columns if c.startswith("joint_")}
+    swapped = dataclasses.replace(raw, frames=raw.frames.rename(columns=columns)[list(raw.frames.columns)])
+    swapped_replay = process_motion(swapped, load_sim_model("go1")).quality
+    assert processed.quality["roll_rate_correlation"] > 0.3 and "roll_mismatch" not in processed.quality["flags"]
+    assert swapped_replay["roll_rate_correlation"] < -0.3 and "roll_mismatch" in swapped_replay["flags"]
 
 
 def test_retargeted_motions_carry_their_source_replay(work_store):
@@ -70,11 +108,13 @@ def test_retargeted_motions_carry_their_source_replay(work_store):
     assert source_replay(work_store, bound.provenance.parent_id) is None  # a raw motion has no replay
 
 
-def test_velocity_and_pitch_mismatch_are_flagged_from_the_correlations():
+def test_velocity_pitch_and_roll_mismatch_are_flagged_from_the_correlations():
     assert flags({"forward_correlation": 0.49}) == ["velocity_mismatch"]
     assert flags({"forward_correlation": 0.5, "foot_slide_mps": 0.2}) == ["slides"]
     assert flags({"forward_correlation": 0.9, "pitch_rate_correlation": MIN_PITCH_RATE_CORRELATION - 0.01}) == ["pitch_mismatch"]
     assert flags({"forward_correlation": 0.9, "pitch_rate_correlation": MIN_PITCH_RATE_CORRELATION}) == []
+    assert flags({"forward_correlation": 0.9, "roll_rate_correlation": -0.01}) == ["roll_mismatch"]
+    assert flags({"forward_correlation": 0.9, "roll_rate_correlation": 0.0}) == []
 
 
 def test_processed_motion_has_the_papers_38_columns_plus_base_position(processed_store):

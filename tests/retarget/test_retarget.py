@@ -14,6 +14,7 @@ from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.pipeline import retarget_many, retarget_motion
 from robomimic_xfer.robots.config import ROBOTS_DIR
 from tests.retarget.conftest import by_label
+from tests.conftest import SAMPLE_LABELS
 
 DATA_COLUMNS = lambda motion: [c for c in motion.frames.columns if c not in ("frame", "time")]  # noqa: E731
 
@@ -77,10 +78,10 @@ def test_ik_velocities_agree_with_finite_differences_of_the_angles(trot):
 
 def test_retargeting_stores_results_and_skips_done_motions(work_store):
     first = retarget_many(work_store, "solo8", "mask", None)
-    assert len(first) == 3 and {m.robot for m in first} == {"solo8"}
-    assert len(work_store.catalog(stage="retargeted", robot="solo8")) == 3
+    assert len(first) == len(SAMPLE_LABELS) and {m.robot for m in first} == {"solo8"}
+    assert len(work_store.catalog(stage="retargeted", robot="solo8")) == len(SAMPLE_LABELS)
     assert retarget_many(work_store, "solo8", "mask", None) == []
-    assert len(retarget_many(work_store, "solo8", "ik", None)) == 3  # another method is another result
+    assert len(retarget_many(work_store, "solo8", "ik", None)) == len(SAMPLE_LABELS)  # another method is another result
 
 
 def test_a_raw_motion_is_processed_on_the_way(work_store):

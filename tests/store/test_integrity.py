@@ -20,6 +20,7 @@ from robomimic_xfer.store import MotionStore
 from robomimic_xfer.store.catalog import write_catalog
 from robomimic_xfer.store.integrity import check_store, repair_store
 from robomimic_xfer.store.motion_store import file_metadata
+from tests.conftest import SAMPLE_LABELS
 
 runner = CliRunner()
 
@@ -27,9 +28,9 @@ runner = CliRunner()
 def test_a_sound_store_checks_clean(store):
     ingest(None, store)
     report = check_store(store)
-    assert report.problems == [] and report.motions == 3
+    assert report.problems == [] and report.motions == len(SAMPLE_LABELS)
     result = runner.invoke(app, ["store", "check", "--store", str(store.root)])
-    assert result.exit_code == 0 and "3 motion(s), catalog and motion files agree" in result.output
+    assert result.exit_code == 0 and f"{len(SAMPLE_LABELS)} motion(s), catalog and motion files agree" in result.output
 
 
 def test_a_corrupt_catalog_is_rebuilt_from_the_motion_files(store):
@@ -41,7 +42,7 @@ def test_a_corrupt_catalog_is_rebuilt_from_the_motion_files(store):
     assert checked.exit_code == 1 and "catalog: " in checked.output and "xfer store repair" in checked.output
     repaired = runner.invoke(app, ["store", "repair", "--store", str(store.root)])
     assert repaired.exit_code == 0, repaired.output
-    assert "catalog rebuilt: 3 motion(s)" in repaired.output and "removed temporary file" in repaired.output
+    assert f"catalog rebuilt: {len(SAMPLE_LABELS)} motion(s)" in repaired.output and "removed temporary file" in repaired.output
     after = MotionStore(store.root).catalog().sort_values("motion_id").reset_index(drop=True)
     pd.testing.assert_frame_equal(before, after)
     assert [p.read_bytes() for p in store.root.glob("catalog.parquet.old-*")] == [b"PAR1 torn"]  # kept aside

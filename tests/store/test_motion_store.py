@@ -19,7 +19,7 @@ from robomimic_xfer.loaders.ingest import ingest
 from robomimic_xfer.motion import SCHEMA_VERSION
 from robomimic_xfer import atomic
 from robomimic_xfer.store import MotionStore, motion_store
-from tests.conftest import csv_windows
+from tests.conftest import SAMPLE_LABELS, csv_windows
 
 
 def _snapshot(root: Path) -> dict[str, tuple[int, bytes]]:
@@ -48,22 +48,22 @@ def test_files_carry_the_schema_version(store):
 def test_pyarrow_dataset_and_duckdb_read_the_store_directly(store):
     ingest(None, store)
     table = pads.dataset(store.root / "motions", format="parquet", partitioning="hive").to_table()
-    assert table.num_rows == 900 and set(table.column("robot").to_pylist()) == {"go1"}
+    assert table.num_rows == 300 * len(SAMPLE_LABELS) and set(table.column("robot").to_pylist()) == {"go1"}
     con = duckdb.connect()
     count, mean_speed = con.execute(
         f"SELECT count(*), avg(base_lin_vel_x) FROM read_parquet('{store.root}/motions/**/*.parquet', hive_partitioning=true) "
         "WHERE stage = 'raw' AND robot = 'go1'"
     ).fetchone()
-    assert count == 900 and mean_speed == pytest.approx(table.column("base_lin_vel_x").to_pandas().mean())
+    assert count == 300 * len(SAMPLE_LABELS) and mean_speed == pytest.approx(table.column("base_lin_vel_x").to_pandas().mean())
     labels = con.execute(f"SELECT label FROM '{store.catalog_path}' ORDER BY label").fetchall()
-    assert [label for (label,) in labels] == ["bound forward slowly", "trot backward slowly", "trot forward slowly"]
+    assert [label for (label,) in labels] == sorted(SAMPLE_LABELS)
 
 
 def test_ingesting_twice_adds_nothing_and_changes_no_file(store):
     ingest(None, store)
     before = _snapshot(store.root)
     report = ingest(None, store)
-    assert report.added == [] and len(report.existing) == 3
+    assert report.added == [] and len(report.existing) == len(SAMPLE_LABELS)
     assert _snapshot(store.root) == before
 
 
@@ -87,7 +87,7 @@ def test_crash_between_motion_file_and_catalog_keeps_earlier_motions(store, monk
     assert not list(store.root.rglob("*.tmp"))
     # The next ingest finishes the job: the unlisted motion file is replaced and listed.
     report = ingest(None, store)
-    assert len(report.added) == 2 and len(store.catalog()) == 3
+    assert len(report.added) == len(SAMPLE_LABELS) - 1 and len(store.catalog()) == len(SAMPLE_LABELS)
 
 
 def test_crash_while_writing_a_file_leaves_the_old_files(store, monkeypatch):
@@ -114,8 +114,8 @@ def test_leftover_temporary_files_are_invisible_to_readers(store):
     partition = (store.root / store.row(motion_id)["path"]).parent
     (partition / f".{motion_id}.parquet.123.abcd.tmp").write_bytes(b"half a file")
     table = pads.dataset(store.root / "motions", format="parquet", partitioning="hive").to_table()
-    assert table.num_rows == 900
-    assert duckdb.connect().execute(f"SELECT count(*) FROM '{store.root}/motions/**/*.parquet'").fetchone()[0] == 900
+    assert table.num_rows == 300 * len(SAMPLE_LABELS)
+    assert duckdb.connect().execute(f"SELECT count(*) FROM '{store.root}/motions/**/*.parquet'").fetchone()[0] == 300 * len(SAMPLE_LABELS)
 
 
 def _ingest_worker(args: tuple[str, str]) -> int:
