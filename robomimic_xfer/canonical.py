@@ -12,6 +12,7 @@ import re
 ROBOT_NAME_PATTERN = r"^[a-z0-9_]+$"  # a robot's name: a store folder name too, so no separators or dots
 ROBOT_NAME_RULE = "lower-case letters, digits and _"  # ROBOT_NAME_PATTERN in words, for messages
 MOTION_ID_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"  # a motion id: a file name in the store
+MOTION_ID_RULE = "a letter or digit, then letters, digits, _, . and -"  # MOTION_ID_PATTERN in words
 LEGS = ("FL", "FR", "HL", "HR")
 MIRRORED_LEGS = {"FL": "FR", "FR": "FL", "HL": "HR", "HR": "HL"}  # each leg's counterpart, left and right exchanged
 ROLES = ("HAA", "HFE", "KFE")

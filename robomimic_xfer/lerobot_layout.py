@@ -31,7 +31,7 @@ import pyarrow.parquet as pq
 from .atomic import naming_the_file
 from .errors import BadInputError, XferError
 from .inside import path_inside
-from .strict_numbers import json_number, json_whole_number, numeric_array
+from .strict_numbers import json_number, json_whole_number, numeric_array, parse_json
 
 INFO = "meta/info.json"
 READABLE_VERSIONS = ("v2.0", "v2.1", "v3.0")
@@ -85,8 +85,8 @@ def read_info(root: Path) -> dict:
     if not path.is_file():
         raise BadInputError(str(root), f"not a LeRobot dataset: no {INFO}")
     try:
-        info = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        info = parse_json(path.read_text(), str(path))
+    except UnicodeDecodeError as exc:
         raise BadInputError(str(path), f"not valid JSON ({exc})") from exc
     if not isinstance(info, dict):
         raise BadInputError(str(path), "expected a JSON object")
@@ -119,15 +119,13 @@ def _episodes_table(root: Path, info: dict) -> pd.DataFrame:
         files = sorted((root / "meta" / "episodes").glob("*/*.parquet"))
         if not files:
             raise BadInputError(str(root / "meta" / "episodes"), "no episode metadata (chunk-*/file-*.parquet)")
-        table = pd.concat([pq.read_table(path).to_pandas() for path in files], ignore_index=True)
+        table = pd.concat([_parquet(path, str(path)).to_pandas() for path in files], ignore_index=True)
     else:
         path = root / "meta" / "episodes.jsonl"
         if not path.is_file():
             raise BadInputError(str(root), "no meta/episodes.jsonl")
-        try:
-            table = pd.DataFrame([json.loads(line) for line in path.read_text().splitlines() if line.strip()])
-        except json.JSONDecodeError as exc:
-            raise BadInputError(str(path), f"not JSON lines ({exc})") from exc
+        table = pd.DataFrame([parse_json(line, f"{path}, line {number}")
+                              for number, line in enumerate(path.read_text().splitlines(), start=1) if line.strip()])
     needed = ("episode_index", "tasks", "length") + (("data/chunk_index", "data/file_index") if info["codebase_version"] == "v3.0" else ())
     missing = [key for key in needed if key not in table]
     if missing:
@@ -187,7 +185,7 @@ def iter_episodes(root: Path, features: list[str]) -> Iterator[Episode | BadInpu
             if path not in cache:
                 if not path.is_file():
                     raise BadInputError(where, "data file missing")
-                cache = {path: pq.read_table(path)}  # episodes of a file are consecutive: keep one file in memory
+                cache = {path: _parquet(path, where)}  # episodes of a file are consecutive: keep one file in memory
             table = cache[path]
             absent = [name for name in ("episode_index", "frame_index", "task_index", *features) if name not in table.column_names]
             if absent:
@@ -215,11 +213,24 @@ def _task_names(root: Path, info: dict) -> dict[int, str]:
         path = root / "meta" / "tasks.parquet"
         if not path.is_file():
             return {}
-        frame = pd.read_parquet(path)
+        frame = _parquet(path, str(path)).to_pandas()
         return {int(index): str(task) for task, index in zip(frame.index, frame["task_index"])}
     path = root / "meta" / "tasks.jsonl"
     lines = path.read_text().splitlines() if path.is_file() else []
-    return {int(entry["task_index"]): str(entry["task"]) for entry in map(json.loads, filter(str.strip, lines))}
+    names = {}
+    for number, line in enumerate(lines, start=1):
+        if line.strip():
+            entry = parse_json(line, f"{path}, line {number}")
+            names[int(entry["task_index"])] = str(entry["task"])
+    return names
+
+
+def _parquet(path: Path, where: str) -> pa.Table:
+    """The Parquet file ``path``; one that is not Parquet (or is torn) is an error naming ``where``."""
+    try:
+        return pq.read_table(path)
+    except (pa.ArrowException, OSError) as exc:
+        raise BadInputError(where, f"not a readable Parquet file ({exc})") from exc
 
 
 # --- writing ---

@@ -1,6 +1,7 @@
 """The one rule for numbers in raw input (a JSON value, a CSV cell, a data column), which every loader reads
 through these functions: a boolean is never a number, text is one only where a CSV cell holds a decimal number,
-and an integer beyond a float's range is an error, not a crash."""
+and an integer beyond a float's range is an error, not a crash. JSON documents are read through ``parse_json``,
+which also refuses a key given twice in one object (Python's reader keeps the last silently)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,28 @@ KIND_NAMES = {"b": "boolean", "U": "text", "S": "text", "O": "non-numeric"}  # n
 def _shown(value) -> str:
     text = json.dumps(value, default=repr)
     return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _unique_keys(pairs: list[tuple[str, object]]) -> dict:
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise ValueError(f"key {key!r} given twice in one object, expected each key once")
+        seen[key] = value
+    return seen
+
+
+def parse_json(text: str, where: str):
+    """The JSON document ``text`` (read from ``where``); broken JSON, a key given twice in one object, an integer
+    of more digits than Python converts or nesting deep enough to exhaust the stack is an error naming ``where``."""
+    try:
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except json.JSONDecodeError as exc:
+        raise BadInputError(where, f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from exc
+    except ValueError as exc:  # a key given twice, or an integer of more digits than Python converts
+        raise BadInputError(where, f"not readable JSON ({exc})") from exc
+    except RecursionError as exc:
+        raise BadInputError(where, "JSON nested too deeply") from exc
 
 
 def json_number(value, where: str, what: str) -> float:

@@ -153,9 +153,9 @@ class Suite(StrictModel):
 
     @model_validator(mode="after")
     def _unique_names(self) -> "Suite":
-        names = [method.name for method in self.methods]
-        if len(set(names)) != len(names) or len({slug(name) for name in names}) != len(names):
-            raise ValueError(f"method names must be distinct (also as folder names): {names}")
+        for kind, names in (("method names", [method.name for method in self.methods]), ("motions", list(self.motions))):
+            if len(set(names)) != len(names) or len({slug(name) for name in names}) != len(names):
+                raise ValueError(f"{kind} must be distinct (also as folder names): {names}")
         lonely = [method.name for method in self.methods if method.train_on == "others" and len(self.motions) < 2]
         if lonely:
             raise ValueError(f"methods {lonely} train on the other motions (train_on: others): the suite needs two motions or more")

@@ -14,7 +14,7 @@ from typing import Annotated
 
 from pydantic import Field, field_validator
 
-from ..sim.randomization import FACTORS
+from ..sim.randomization import FACTORS, MAX_LATENCY_MS
 from ..yaml_config import StrictModel, load_yaml_model, shipped_names, shipped_or_path
 
 PROTOCOLS_DIR = Path(__file__).with_name("protocols")
@@ -25,7 +25,7 @@ SWEEP_RANGES = {  # factor -> (low, high, whether low itself is allowed): the va
     "payload_fraction": (0.0, 1.0, True),
     "motor_strength": (0.0, 2.0, False),
     "pd_gains": (0.0, MAX_GAIN_SCALE, False),
-    "latency_ms": (0.0, 500.0, True),
+    "latency_ms": (0.0, MAX_LATENCY_MS, True),
     "push_mps": (0.0, 5.0, True),
 }
 

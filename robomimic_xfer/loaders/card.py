@@ -9,9 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, field_validator, model_validator
 
-from ..canonical import CANONICAL_JOINTS, JOINT_FIELDS, ROBOT_NAME_PATTERN, VECTOR_FIELDS
+from ..canonical import CANONICAL_JOINTS, JOINT_FIELDS, VECTOR_FIELDS, check_robot_name
 from ..inside import path_inside
 from ..shipped import shipped_dir
 from ..yaml_config import FROM_LIST, StrictModel, load_yaml_model, shipped_names, shipped_or_path
@@ -65,7 +65,7 @@ class DatasetCard(StrictModel):
     name: str
     title: str
     id_prefix: str = Field(pattern=r"^[a-z0-9][a-z0-9-]*$")
-    robot: str = Field(pattern=ROBOT_NAME_PATTERN)  # the source robot's name (a robot YAML's `name`)
+    robot: Annotated[str, AfterValidator(check_robot_name)]  # the source robot's name (a robot YAML's `name`)
     licence: str
     attribution: str
     homepage: str = ""

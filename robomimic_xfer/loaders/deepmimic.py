@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -11,7 +10,7 @@ import numpy as np
 from .card import DatasetCard
 from ..errors import BadInputError
 from ..motion import Motion, Provenance
-from ..strict_numbers import json_matrix, json_number
+from ..strict_numbers import json_matrix, json_number, parse_json
 from .files import input_files, label_from_filename, read_text
 from .frames import motion_from_frames
 
@@ -31,14 +30,7 @@ def read_clip(path: Path) -> tuple[np.ndarray, float, dict]:
     """A clip's (frames, values) matrix, its frame rate, and its other top-level keys."""
     if path.is_file() and path.stat().st_size > MAX_CLIP_BYTES:
         raise BadInputError(str(path), f"{path.stat().st_size:,} bytes, expected a JSON clip of at most {MAX_CLIP_BYTES:,}")
-    try:
-        clip = json.loads(read_text(path))
-    except json.JSONDecodeError as exc:
-        raise BadInputError(str(path), f"not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from exc
-    except ValueError as exc:  # an integer of more digits than Python converts
-        raise BadInputError(str(path), f"not a readable JSON clip ({exc})") from exc
-    except RecursionError as exc:
-        raise BadInputError(str(path), "JSON nested too deeply, expected a clip object with a list of frames") from exc
+    clip = parse_json(read_text(path), str(path))
     if not isinstance(clip, dict):
         raise BadInputError(str(path), "expected a JSON object with FrameDuration and Frames")
     for key in ("FrameDuration", "Frames"):

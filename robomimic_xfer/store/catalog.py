@@ -10,7 +10,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..atomic import write_parquet_atomic
-from ..canonical import MOTION_ID_PATTERN, ROBOT_NAME_PATTERN
+from ..canonical import MOTION_ID_PATTERN, MOTION_ID_RULE, ROBOT_NAME_PATTERN, ROBOT_NAME_RULE
 from ..errors import XferError
 
 CATALOG_SCHEMA = pa.schema(
@@ -40,15 +40,19 @@ CATALOG_SCHEMA = pa.schema(
 )
 
 
-NAME_PATTERNS = {"stage": r"^[a-z]+$", "robot": ROBOT_NAME_PATTERN, "motion_id": MOTION_ID_PATTERN}  # a motion's path is made of these
+NAME_PATTERNS = {  # a motion's path is made of these: column -> (pattern, the pattern in words)
+    "stage": (r"^[a-z]+$", "lower-case letters"),
+    "robot": (ROBOT_NAME_PATTERN, ROBOT_NAME_RULE),
+    "motion_id": (MOTION_ID_PATTERN, MOTION_ID_RULE),
+}
 
 
 def name_problem(row: dict) -> str | None:
     """What is wrong with the names in ``row`` that a motion's path (and a robot's YAML) is made of; None if nothing."""
-    for column, pattern in NAME_PATTERNS.items():
+    for column, (pattern, rule) in NAME_PATTERNS.items():
         value = row.get(column)
         if not isinstance(value, str) or not re.fullmatch(pattern, value):
-            return f"{column.replace('_', ' ')} {value!r}: not a valid name (expected {pattern})"
+            return f"{column.replace('_', ' ')} {value!r}: not a valid name (expected {rule})"
     return None
 
 

@@ -65,6 +65,7 @@ def test_digest_follows_the_content(tmp_path):
        rf"tiny.yaml: methods.0.name: Value error, '{re.escape(name)}': names a bench folder, so it must start with a letter or digit")
       for name in ("..", ".", "a/b", "../../elsewhere", "-", "")],
     ({"motions": ["trot forward slowly", "../up"]}, r"tiny.yaml: motions: Value error, '\.\./up': names a bench folder"),
+    ({"motions": ["trot forward slowly", "Trot forward slowly!"]}, r"motions must be distinct \(also as folder names\)"),
     ({"robots": ["..", "solo8"]}, r"tiny.yaml: robots: Value error, '\.\.': names a bench folder"),
     ({"robots": ["robots/..yaml"]}, r"tiny.yaml: robots: Value error, '\.': names a bench folder"),
 ])

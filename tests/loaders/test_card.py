@@ -36,7 +36,7 @@ def _broken(tmp_path, edit):
         (lambda c: c["frame"].update(joint_vel=[18, 31]), r"broken.yaml: .*frame.joint_vel: \[18, 31\) is not inside a frame of 30"),
         (lambda c: c["frame"].update(base_lin_vel=[0, 2]), r"frame.base_lin_vel: spans 2 values, expected 3"),
         (lambda c: c.pop("licence"), r"broken.yaml: licence: Field required"),
-        (lambda c: c.update(robot="x/../../elsewhere"), r"broken.yaml: robot: String should match pattern"),
+        (lambda c: c.update(robot="x/../../elsewhere"), r"broken.yaml: robot: Value error, 'x/\.\./\.\./elsewhere' is not a robot name: expected lower-case letters, digits and _ only"),
         (lambda c: c.update(fps=float("nan")), r"broken.yaml: fps: Input should be a finite number"),
         (lambda c: c.pop("lerobot"), r"broken.yaml: .*lerobot: required when formats lists lerobot"),
         (lambda c: c["lerobot"].update(features=[]), r"broken.yaml: lerobot.features: List should have at least 1 item"),

@@ -165,12 +165,13 @@ STANDING = [0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 1.0] + [0.0] * 12  # a Laikago frame: 
     ({"FrameDuration": 0.02, "Frames": [STANDING, STANDING[:5] + [True] + STANDING[6:]]}, "frame 1, value 5 is true, expected a number"),
     ({"FrameDuration": 0.02, "Frames": [STANDING, STANDING[:2] + ["0.3"] + STANDING[3:]]}, 'frame 1, value 2 is "0.3", expected a number'),
     ('{"FrameDuration": 0.02, "Frames": [[%s' % ("9" * 400) + ", 0" * 18 + "]]}", "frame 0, value 0 is an integer beyond a number's range"),
-    ('{"FrameDuration": 0.02, "Frames": [[%s]]}' % ("9" * 5000), "not a readable JSON clip (Exceeds the limit"),
+    ('{"FrameDuration": 0.02, "Frames": [[%s]]}' % ("9" * 5000), "not readable JSON (Exceeds the limit"),
     ({"FrameDuration": 0.02, "Frames": {"0": STANDING}}, "Frames is an object, expected a list of frames (lists of numbers)"),
     ({"FrameDuration": 0.02, "Frames": [STANDING, 0.5]}, "frame 1 is a number, expected a list of numbers"),
     ({"FrameDuration": 0.02, "Frames": [STANDING]}, "a single step (a pose, not a motion), expected at least 2"),
+    ('{"FrameDuration": 0.02, "Frames": [], "FrameDuration": 1}', "key 'FrameDuration' given twice in one object"),
 ], ids=["duration-true", "duration-text", "duration-tiny", "value-true", "value-text", "value-huge", "digits-bomb",
-        "frames-mapping", "frame-number", "one-frame"])
+        "frames-mapping", "frame-number", "one-frame", "key-twice"])
 def test_a_clip_is_read_strictly_and_its_errors_say_what_it_holds(tmp_path, store, clip, message):
     with pytest.raises((BadInputError, IngestError), match=re.escape(message)):
         ingest(_written(tmp_path, clip), store, dataset="motion_imitation_laikago")

@@ -92,6 +92,12 @@ def _state_rows(table: pa.Table) -> list[list[float]]:
     [
         (lambda root: (root / layout.INFO).unlink(), "not a LeRobot dataset: no meta/info.json"),
         (lambda root: (root / layout.INFO).write_text("{"), "info.json: not valid JSON"),
+        (lambda root: (root / layout.INFO).write_text((root / layout.INFO).read_text().replace('"fps": 50', '"fps": 50, "fps": 25')),
+         "info.json: not readable JSON (key 'fps' given twice in one object"),
+        (lambda root: (root / "data/chunk-000/file-000.parquet").write_bytes(b"PAR1 not a table"),
+         "file-000.parquet, episode 0: not a readable Parquet file"),
+        (lambda root: (root / "meta/episodes/chunk-000/file-000.parquet").write_bytes(b"torn"),
+         "meta/episodes/chunk-000/file-000.parquet: not a readable Parquet file"),
         (lambda root: (root / layout.INFO).write_text(json.dumps({**json.loads((root / layout.INFO).read_text()), "codebase_version": "v1.6"})),
          "codebase_version 'v1.6', expected one of v2.0, v2.1, v3.0"),
         (lambda root: _rewrite_data(root, lambda t: t.slice(0, 899)), "episode 2: 299 frames with frame_index 0..298, expected 300 frames"),
@@ -108,7 +114,7 @@ def _state_rows(table: pa.Table) -> list[list[float]]:
         (lambda root: (root / layout.INFO).write_text(json.dumps({**json.loads((root / layout.INFO).read_text()), "data_path": "data/{shard}.parquet"})),
          "data_path 'data/{shard}.parquet' cannot be filled in (KeyError('shard'))"),
     ],
-    ids=["no-info", "bad-json", "old-version", "short-episode", "ragged", "nan", "no-data", "no-frame-index", "path-outside", "bad-path"],
+    ids=["no-info", "bad-json", "key-twice", "data-not-parquet", "meta-not-parquet", "old-version", "short-episode", "ragged", "nan", "no-data", "no-frame-index", "path-outside", "bad-path"],
 )
 def test_bad_input_is_named_and_nothing_is_stored(lerobot_copy, store, damage, message):
     damage(lerobot_copy)
