@@ -78,9 +78,9 @@ def solo8_motion(tmp_path_factory) -> tuple[MotionStore, str]:
     return store, motion.motion_id
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def lerobot_retargeted(tmp_path_factory) -> MotionStore:
-    """A store with the LeRobot copy of the bundled sample, every episode retargeted to Solo8 by mask."""
+    """A store with the LeRobot copy of the bundled sample, every episode retargeted to Solo8 by mask (read only)."""
     from robomimic_xfer.loaders.ingest import ingest
     from robomimic_xfer.retarget.pipeline import retarget_many
 

@@ -14,6 +14,7 @@ from robomimic_xfer.bench.executors import EXECUTORS
 from robomimic_xfer.cli import app
 from robomimic_xfer.loaders import LOADERS
 from robomimic_xfer.retarget.methods import RETARGET_METHODS
+from robomimic_xfer.store import MotionStore
 from tests.conftest import SAMPLE_LABELS
 
 runner = CliRunner()
@@ -91,15 +92,14 @@ def test_process_and_retarget_verbs_on_the_sample(tmp_path):
     result = runner.invoke(app, ["retarget", "--robot", "solo8", "--store", store, "--motion", _first_raw(store)])
     assert result.exit_code == 0, result.output
     assert "saytap-solo8-mask-" in result.output and "OL non-foot" in result.output
-    processed = runner.invoke(app, ["process", "--store", store])
+    second_raw = MotionStore(store).catalog(stage="raw")["motion_id"].iloc[1]  # one more: each replay takes a second or two
+    processed = runner.invoke(app, ["process", "--store", store, "--motion", second_raw])
     assert processed.exit_code == 0 and "saytap-processed-" in processed.output
     missing = _xfer("retarget", "--robot", "solo8", "--store", store, "--motion", "nope")
     assert missing.returncode == 1 and "no motion 'nope'" in missing.stderr
 
 
 def _first_raw(store: str) -> str:
-    from robomimic_xfer.store import MotionStore
-
     return MotionStore(store).catalog(stage="raw")["motion_id"].iloc[0]
 
 
@@ -189,7 +189,6 @@ def _main(monkeypatch, capsys, *args: str) -> tuple[int, str]:
 
 def _ingested(tmp_path):
     from robomimic_xfer.loaders.ingest import ingest
-    from robomimic_xfer.store import MotionStore
 
     store = MotionStore(tmp_path / "store")
     return store, ingest(None, store).added[0]

@@ -1,4 +1,4 @@
-"""A store with the bundled sample ingested and processed once per test module (processing replays in MuJoCo)."""
+"""A store with the bundled sample ingested and processed once per test session (processing replays in MuJoCo)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from robomimic_xfer.retarget.pipeline import process_many
 from robomimic_xfer.store import MotionStore
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def processed_store(tmp_path_factory) -> MotionStore:
     store = MotionStore(tmp_path_factory.mktemp("processed") / "store")
     ingest(None, store)
