@@ -207,7 +207,6 @@ def test_massless_dummy_links_and_limits_the_yaml_replaces_are_accepted(tmp_path
 
 def test_a_bad_robot_name_is_explained_in_words_and_cli_errors_keep_their_brackets(tmp_path, monkeypatch, capsys):
     import robomimic_xfer.cli as cli
-    from robomimic_xfer.store import MotionStore
 
     path = _write(tmp_path, "bad", _solo8(lambda c: c.update(name="Solo-8")))
     monkeypatch.setattr(sys, "argv", ["xfer", "robots", "show", str(path)])
@@ -216,13 +215,13 @@ def test_a_bad_robot_name_is_explained_in_words_and_cli_errors_keep_their_bracke
     stderr = capsys.readouterr().err
     assert stopped.value.code == 1 and "name: Value error, 'Solo-8' is not a robot name: expected lower-case letters, digits and _" in stderr
 
-    def bad_store_name():  # a message with a [...] in it, which rich would take for markup
-        MotionStore(tmp_path / "store").motion_path("raw", "Solo-8", "m")
+    def bracketed_error():  # a message with [...] in it, which rich would take for markup
+        raise XferError("expected [a-z0-9_] only, not [bold]this[/bold]")
 
-    monkeypatch.setattr(cli, "app", bad_store_name)
+    monkeypatch.setattr(cli, "app", bracketed_error)
     with pytest.raises(SystemExit):
         cli.main()
-    assert "[a-z0-9_]" in capsys.readouterr().err
+    assert "error: expected [a-z0-9_] only, not [bold]this[/bold]" in capsys.readouterr().err
 
 
 def test_a_leg_without_a_knee_is_refused_not_a_key_error(tmp_path):
