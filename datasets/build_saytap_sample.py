@@ -32,6 +32,7 @@ EPISODES = {  # excerpt file -> the episode's language instruction, in episode o
     "raise_front_right_leg.csv": "raise your front right leg",
 }
 JOINT_POS = slice(6, 18)
+SHARDS = 2
 
 
 def episode_from_excerpt(csv_path: Path, instruction: str) -> dict:
@@ -108,7 +109,8 @@ def build(excerpts: Path, features_json: Path, out: Path, episodes: dict[str, st
     staging = out.with_name(out.name + ".building")
     shutil.rmtree(staging, ignore_errors=True)
     builder = UtokyoSaytapConvertedExternallyToRlds(data_dir=str(staging))
-    builder.download_and_prepare(download_config=tfds.download.DownloadConfig(max_examples_per_split=None))
+    # two shards: each stays under the repository's 5 MB a file (a blank 512-float language embedding per step is most of it)
+    builder.download_and_prepare(download_config=tfds.download.DownloadConfig(max_examples_per_split=None, num_shards=SHARDS))
     built = staging / DATASET_NAME / VERSION
     target = out / DATASET_NAME / VERSION
     shutil.rmtree(target, ignore_errors=True)

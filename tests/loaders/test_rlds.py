@@ -15,7 +15,9 @@ from robomimic_xfer.loaders import rlds
 from tests.conftest import EXCERPT_FILES, SAMPLE_EPISODES, SAMPLE_LABELS, sample_builder, shared_path
 
 DEFAULT_POSE = np.array([0.0, 0.8, -1.7] * 4)
-SHARD = "utokyo_saytap_converted_externally_to_rlds-train.tfrecord-00000-of-00001"
+SHARDS = sorted(path.name for path in SAMPLE_LOCATION.glob("*.tfrecord-*"))  # the sample's, episodes split evenly
+SHARD = SHARDS[0]
+PER_SHARD = len(SAMPLE_LABELS) // len(SHARDS)
 
 
 @pytest.fixture(scope="module")
@@ -25,6 +27,7 @@ def sample_motions():
 
 
 def test_sample_has_every_excerpt_as_a_labelled_go1_episode(sample_motions):
+    assert len(SHARDS) == 2 and all((SAMPLE_LOCATION / name).stat().st_size < 5_000_000 for name in SHARDS)  # the repository's file limit
     assert [m.label for m in sample_motions] == list(SAMPLE_LABELS)
     assert SAMPLE_LABELS[:3] == ("trot forward slowly", "trot backward slowly", "bound forward slowly")  # the first sample's
     for motion in sample_motions:
@@ -80,7 +83,7 @@ def test_wrong_frame_width_is_reported_per_episode():
 def test_truncated_shard_is_named_and_nothing_is_stored(sample_copy, store):
     shard = sample_copy / SHARD
     data = shard.read_bytes()
-    shard.write_bytes(data[: int(len(data) * 1.6 / len(SAMPLE_LABELS))])  # the episodes are about the same size: 1.6 of them
+    shard.write_bytes(data[: int(len(data) * 1.6 / PER_SHARD)])  # the episodes are about the same size: 1.6 of them
     with pytest.raises(IngestError, match="corrupt or truncated tfrecord shard") as info:
         ingest(str(sample_copy), store)
     assert SHARD in str(info.value)
@@ -90,10 +93,10 @@ def test_truncated_shard_is_named_and_nothing_is_stored(sample_copy, store):
 def test_skip_bad_keeps_the_episodes_before_a_truncation(sample_copy, store):
     shard = sample_copy / SHARD
     data = shard.read_bytes()
-    shard.write_bytes(data[: int(len(data) * 1.6 / len(SAMPLE_LABELS))])  # the episodes are about the same size: 1.6 of them
+    shard.write_bytes(data[: int(len(data) * 1.6 / PER_SHARD)])  # the episodes are about the same size: 1.6 of them
     report = ingest(str(sample_copy), store, skip_bad=True)
-    assert len(report.added) == 1 and len(report.bad) == 1
-    assert list(store.catalog()["label"]) == ["trot forward slowly"]
+    assert len(report.bad) == 1 and SHARD in str(report.bad[0])  # the first shard's first episode, then the other shard's
+    assert sorted(store.catalog()["label"]) == sorted([SAMPLE_LABELS[0], *SAMPLE_LABELS[PER_SHARD:]])
 
 
 def test_corrupt_record_bytes_fail_the_crc_check(sample_copy, store):
