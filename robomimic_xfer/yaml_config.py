@@ -71,11 +71,20 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
+def _safe_unique_load(text: str):
+    """``text`` parsed by ``_UniqueKeyLoader`` (YAML's safe subset: what ``yaml.safe_load`` reads, keys once)."""
+    loader = _UniqueKeyLoader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
+
+
 def read_yaml_mapping(path: Path) -> dict:
     """The top-level mapping of the YAML file ``path``; an unreadable file, a key given twice or another top level
     is an error naming it."""
     try:
-        content = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
+        content = _safe_unique_load(path.read_text())
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from exc
     except _DuplicateKey as exc:
