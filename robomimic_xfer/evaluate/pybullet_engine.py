@@ -194,10 +194,10 @@ class BulletRobot:
         self.link_of = link_of
         self.joints = [joint_of[joint.name] for joint in morphology.joints]
         self.foot_links = [link_of[morphology.legs[leg].foot_frame] for leg in LEGS]
-        self.link_body = {}  # PyBullet link -> MuJoCo body of the same name
+        self.link_body = {}  # PyBullet link -> the MuJoCo body of the same name, or the one it was fused into
         self.link_geom = np.full(len(link_of) + 1, -1, dtype=np.int64)  # PyBullet link + 1 -> a geom of that body
         for name, link in link_of.items():
-            body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+            body = self.sim.body_of_link(name)
             if body < 0:
                 raise XferError(f"{morphology.model_file.path}: link {name!r} has no MuJoCo body")
             self.link_body[link] = body

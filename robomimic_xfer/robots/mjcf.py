@@ -2,10 +2,11 @@
 
 A URDF is patched before MuJoCo reads it (``urdf_patch``): visuals dropped (MuJoCo cannot read the .dae meshes most
 URDFs use for them), ``package://`` collision meshes resolved, collision meshes in formats MuJoCo cannot read
-converted or dropped (and reported), inertias that are not positive definite made so, links kept as bodies (so feet
-stay bodies of their own) and links without inertial data left massless (so the total mass matches Pinocchio). An
-MJCF is read as it is, less its own actuators, free joint, world geoms, keyframes and sensors (``mjcf_file``). Then
-a free base, a floor, a 1 kHz ``implicitfast`` timestep and one PD actuator per joint are added:
+converted or dropped (and reported), inertias that are not positive definite made so, and links without inertial
+data left massless (so the total mass matches Pinocchio). An MJCF is read as it is, less its own actuators, free
+joint, world geoms, keyframes and sensors (``mjcf_file``). Then a free base, a floor, a 1 kHz ``implicitfast``
+timestep and one PD actuator per joint are added, and every jointless body but the feet is fused into its parent
+(``fuse_static``). Each actuator is
 
     u = kp (q_target - q) + kd (qdot_target - qdot), clipped to the torque limit,
 
@@ -30,6 +31,7 @@ from ..atomic import write_text_atomic
 from ..errors import XferError
 from ..paths import cache_dir
 from .collision_parts import parts_without_collision
+from .fuse_static import fuse_static
 from .morphology import Morphology, load_morphology
 from .mujoco_log import route_mujoco_warnings
 
@@ -52,6 +54,7 @@ class SimModel:
     foot_bodies: dict[str, int]  # leg -> MuJoCo body of the foot frame
     floor_geom: int
     notes: list[str] = field(default_factory=list)  # what was patched to build the model
+    fused_links: dict[str, str] = field(default_factory=dict)  # link fixed to its parent -> the body it was fused into
     gain_scale: float = 1.0  # kp and kd are the robot YAML's times this (see ``with_gain_scale``)
 
     def foot_contact_distance(self, leg: str) -> float:
@@ -173,6 +176,13 @@ class SimModel:
             role[self.foot_geoms[leg]] = index
         return role
 
+    def body_of_link(self, link: str) -> int:
+        """The MuJoCo body a URDF link (or MJCF body) is part of: its own, or the one it was fused into
+        (``fuse_static``); -1 for a name the robot does not have."""
+        import mujoco
+
+        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, self.fused_links.get(link, link))
+
     @cached_property
     def _foot_body_ids(self) -> np.ndarray:
         return np.array([self.foot_bodies[leg] for leg in LEGS])
@@ -242,7 +252,8 @@ def _exclude_standing_overlaps(spec, morphology: Morphology) -> list[str]:
 
 
 CONVERSION_MODULES = tuple(Path(__file__).with_name(name) for name in  # what reads and patches a model file, beside this one
-                           ("urdf.py", "meshes.py", "collision_parts.py", "urdf_patch.py", "urdf_lock.py", "mjcf_file.py"))
+                           ("urdf.py", "meshes.py", "collision_parts.py", "urdf_patch.py", "urdf_lock.py", "mjcf_file.py",
+                            "fuse_static.py"))
 
 
 def _cache_key(morphology: Morphology) -> str:
@@ -254,29 +265,32 @@ def _cache_key(morphology: Morphology) -> str:
 
 
 def _compiled(morphology: Morphology):
-    """The MjModel, from the disk cache when this URDF or MJCF, YAML and toolkit have built it before."""
+    """The MjModel, its notes and its fused links, from the disk cache when this URDF or MJCF, YAML and toolkit have
+    built it before."""
     import mujoco
 
     folder = cache_dir() / "models"
     key = _cache_key(morphology)
-    xml_path, notes_path = folder / f"{key}.xml", folder / f"{key}.notes.json"
-    if xml_path.exists() and notes_path.exists():
-        return mujoco.MjModel.from_xml_path(str(xml_path)), json.loads(notes_path.read_text())
+    xml_path, info_path = folder / f"{key}.xml", folder / f"{key}.info.json"
+    if xml_path.exists() and info_path.exists():
+        info = json.loads(info_path.read_text())
+        return mujoco.MjModel.from_xml_path(str(xml_path)), info["notes"], info["fused_links"]
     spec, notes = build_spec(morphology)
-    notes += parts_without_collision(spec.compile())
+    notes += parts_without_collision(spec.compile())  # named by the links as written, before any is fused
+    spec, fused_links = fuse_static(spec, [leg.foot_frame for leg in morphology.legs.values()])
     folder.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(json.dumps(notes), notes_path)
+    write_text_atomic(json.dumps({"notes": notes, "fused_links": fused_links}), info_path)
     write_text_atomic(spec.to_xml(), xml_path)
     # always the model read back from the XML: the XML rounds numbers, and a fresh build must simulate exactly
     # like a cached one (bench cells in other processes read the cache)
-    return mujoco.MjModel.from_xml_path(str(xml_path)), notes
+    return mujoco.MjModel.from_xml_path(str(xml_path)), notes, fused_links
 
 
 def build_sim_model(morphology: Morphology) -> SimModel:
     """Compile (or load from cache) the MuJoCo model and index its joints, actuators and foot geoms by name."""
     import mujoco
 
-    model, notes = _compiled(morphology)
+    model, notes, fused_links = _compiled(morphology)
     joint_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j.name) for j in morphology.joints]
     actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, j.canonical) for j in morphology.joints]
     feet = {leg: _foot_geoms(model, morphology, leg) for leg in LEGS}
@@ -291,6 +305,7 @@ def build_sim_model(morphology: Morphology) -> SimModel:
         foot_bodies={leg: body for leg, (_, _, body) in feet.items()},
         floor_geom=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
         notes=list(notes),
+        fused_links=fused_links,
     )
 
 

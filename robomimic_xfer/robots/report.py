@@ -82,7 +82,8 @@ def check_table(sim: SimModel, report: StandReport) -> Table:
     table.add_row(sim.morphology.model_file.kind, str(sim.morphology.model_file.path))
     mass = float(sim.model.body_subtreemass[1])
     table.add_row("mass (MuJoCo / Pinocchio)", f"{mass:.3f} / {sim.morphology.total_mass:.3f} kg")
-    table.add_row("bodies, geoms, actuators", f"{sim.model.nbody}, {sim.model.ngeom}, {sim.model.nu}")
+    table.add_row("bodies, geoms, actuators", f"{sim.model.nbody}, {sim.model.ngeom}, {sim.model.nu} "
+                                              f"({len(sim.fused_links)} links fixed to their parents fused into them)")
     table.add_row(
         "foot / sole geoms per leg",
         ", ".join(f"{leg} {len(sim.foot_geoms[leg])} / {len(sim.sole_geoms[leg])}" for leg in sim.foot_geoms),
@@ -115,12 +116,14 @@ def collision_table(sim: SimModel) -> Table:
         table.add_column(column, overflow="fold")
     for body in range(1, model.nbody):
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, body)
+        links = [name] + [link for link, into in sim.fused_links.items() if into == name]
         geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body and (model.geom_contype[g] or model.geom_conaffinity[g])]
-        done = [note.split(": ", 1)[1] for note in sim.notes if note.startswith(CONVERTED) and f" of link {name}: " in note]
-        dropped = [note for note in sim.notes if note.startswith(DROPPED) and f" of link {name} " in note]
+        done = [note.split(": ", 1)[1] for note in sim.notes for link in links if note.startswith(CONVERTED) and f" of link {link}: " in note]
+        dropped = [note for note in sim.notes for link in links if note.startswith(DROPPED) and f" of link {link} " in note]
         if not geoms and not done and not dropped:
             continue
         counts = Counter(geom_kind(model.geom_type[g]) for g in geoms)
-        table.add_row(name, ", ".join(f"{n} {kind}" for kind, n in counts.items()) or "[yellow]none[/yellow]",
+        fused = f" (with {', '.join(links[1:])} fixed to it)" if len(links) > 1 else ""
+        table.add_row(name + fused, ", ".join(f"{n} {kind}" for kind, n in counts.items()) or "[yellow]none[/yellow]",
                       "; ".join(done + dropped) or "as written")
     return table

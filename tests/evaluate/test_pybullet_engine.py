@@ -147,6 +147,20 @@ def test_settled_robot_stands_on_four_feet_where_mujocos_does(solo8, trot):
     np.testing.assert_allclose(state.base_quat, position[3:7], atol=0.01)
 
 
+def test_links_fused_in_mujoco_map_to_the_body_they_went_into():
+    """ANYmal C's URDF has 79 links, its MuJoCo model 18 bodies (``fuse_static``): every PyBullet link finds its body,
+    and the robot stands on its four feet in its standing pose."""
+    sim = load_sim_model("anymal_c")
+    assert len(sim.fused_links) > 40
+    with BulletRobot(sim) as robot:
+        assert len(robot.link_body) == len(sim.fused_links) + sim.model.nbody - 1  # every link but the world
+        for name, link in robot.link_of.items():
+            assert robot.link_body[link] == sim.body_of_link(name) >= 0
+        robot.settle(np.array([joint.standing for joint in sim.morphology.joints]), TASK.control.hold_s)
+        feet, others = robot.ground_contacts()
+        assert feet.all() and others == 0
+
+
 def test_kneeling_robot_has_nonfoot_contacts_by_mujocos_rule(solo8):
     """Thighs straight down, shanks folded up: the robot rests on its knees, feet in the air. PyBullet counts the
     knees as non-foot contacts, and MuJoCo does too in the same state (1 mm lower: its contacts need overlap)."""

@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from robomimic_xfer.robots import load_morphology, load_sim_model
+from robomimic_xfer.robots.mjcf import build_spec
 from robomimic_xfer.robots.urdf import UrdfSource, example_robot_data_urdf
 from robomimic_xfer.robots.urdf_lock import LockError, lock_joints
 from robomimic_xfer.yaml_config import ConfigError
@@ -147,9 +148,12 @@ def test_pinocchio_and_mujoco_carry_the_arm_where_the_unlocked_robot_holds_it():
     pin.framesForwardKinematics(model, data, q)
     assert np.allclose(_relative(model, data, END_EFFECTOR).homogeneous, expected.homogeneous, atol=1e-9)
 
-    mj_data = mujoco.MjData(sim.model)
-    sim.standing_state(mj_data)
-    base, tip = (mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, name) for name in ("base", END_EFFECTOR))
+    assert sim.body_of_link(END_EFFECTOR) == sim.body_of_link("base")  # the locked arm is fused into the base
+    unfused = build_spec(morphology)[0].compile()  # where its links are, before they are fused
+    mj_data = mujoco.MjData(unfused)
+    sim.standing_state(mj_data)  # the fused model's state: the same joints
+    mujoco.mj_forward(unfused, mj_data)
+    base, tip = (mujoco.mj_name2id(unfused, mujoco.mjtObj.mjOBJ_BODY, name) for name in ("base", END_EFFECTOR))
     rotation = mj_data.xmat[base].reshape(3, 3)
     assert np.allclose(rotation.T @ (mj_data.xpos[tip] - mj_data.xpos[base]), expected.translation, atol=1e-5)
     assert np.allclose(rotation.T @ mj_data.xmat[tip].reshape(3, 3), expected.rotation, atol=1e-5)
@@ -171,8 +175,8 @@ def test_the_model_cache_tells_locked_angles_apart(tmp_path):
     moved = _anymal_kinova(tmp_path, lambda c: c["locked_joints"]["joints"].update(j2s6s200_joint_4=0.3))
     assert _cache_key(load_morphology(moved)) != _cache_key(load_morphology(ANYMAL_KINOVA))
     models = [load_sim_model(path).model for path in (ANYMAL_KINOVA, moved)]
-    poses = [model.body("j2s6s200_link_4").quat for model in models]  # the body joint 4 moved
-    assert not np.allclose(*poses)
+    centres = [model.body("base").ipos for model in models]  # the arm is fused into the base: joint 4 moved its mass
+    assert not np.allclose(*centres)
 
 
 def test_the_viewer_draws_the_locked_robot(tmp_path):

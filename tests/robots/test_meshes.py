@@ -63,7 +63,7 @@ def _trunk_as_dae(root: ET.Element, folder: Path) -> None:
 def test_a_collada_collision_mesh_is_converted_and_collides(tmp_path):
     sim = load_sim_model(_go1_variant(tmp_path, _trunk_as_dae))
     model = sim.model
-    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "trunk")
+    trunk = sim.body_of_link("trunk")  # the body it is part of: Go1 fixes its trunk to its base
     meshes = [g for g in range(model.ngeom) if model.geom_bodyid[g] == trunk and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH]
     assert len(meshes) == 1 and any("trunk.dae of link trunk: DAE mesh converted to STL (12 triangles)" in n for n in sim.notes)
     vertices = model.mesh_vert[model.mesh_vertadr[model.geom_dataid[meshes[0]]]:][: model.mesh_vertnum[model.geom_dataid[meshes[0]]]]
