@@ -32,7 +32,7 @@ from ..errors import XferError
 from ..paths import cache_dir
 from .collision_parts import parts_without_collision
 from .fuse_static import fuse_static
-from .morphology import Morphology, load_morphology
+from .morphology import Morphology, load_morphology, robot_stamp
 from .mujoco_log import route_mujoco_warnings
 
 MODEL_PHYSICS_HZ = 1000.0  # every model's own physics rate: the one evaluation plays at, whatever training used
@@ -339,7 +339,7 @@ def _foot_geoms(model, morphology: Morphology, leg: str) -> tuple[list[int], lis
 
 
 @lru_cache(maxsize=16)
-def _cached_sim_model(path: Path, mtime: float) -> SimModel:
+def _cached_sim_model(path: Path, stamp: tuple[int, ...]) -> SimModel:
     return build_sim_model(load_morphology(path))
 
 
@@ -347,4 +347,4 @@ def load_sim_model(name_or_path: str | Path) -> SimModel:
     """The MuJoCo model of a shipped robot (by name) or a robot YAML (by path), cached in memory and on disk."""
     route_mujoco_warnings()
     morphology = load_morphology(name_or_path)
-    return _cached_sim_model(morphology.spec.path, morphology.spec.path.stat().st_mtime)
+    return _cached_sim_model(morphology.spec.path, robot_stamp(morphology.spec))

@@ -105,14 +105,20 @@ class Morphology:
 
 
 @lru_cache(maxsize=32)
-def _cached(path: Path, mtime: float) -> Morphology:
+def _cached(path: Path, stamp: tuple[int, ...]) -> Morphology:
     return derive_morphology(load_robot_spec(path))
 
 
+def robot_stamp(spec: RobotSpec) -> tuple[int, ...]:
+    """What tells versions of a robot apart in memory: the modification times of its YAML and of the URDF or MJCF
+    it names (an edited model file is read again, not served from the cache)."""
+    return tuple(path.stat().st_mtime_ns for path in (spec.path, locate_model_file(spec).path))
+
+
 def load_morphology(name_or_path: str | Path) -> Morphology:
-    """The morphology of a shipped robot (by name) or of a robot YAML (by path), cached per file version."""
+    """The morphology of a shipped robot (by name) or of a robot YAML (by path), cached per version of its files."""
     spec = load_robot_spec(name_or_path)
-    return _cached(spec.path, spec.path.stat().st_mtime)
+    return _cached(spec.path, robot_stamp(spec))
 
 
 def build_pinocchio_model(model_file: ModelFile, spec: RobotSpec):

@@ -58,3 +58,33 @@ def test_anymal_c_legs_map_by_hip_position_and_world_axes():
     }
     assert [anymal_c.joint(c).name for c in ("FL_KFE", "HL_KFE", "FR_KFE", "HR_KFE")] == ["LF_KFE", "LH_KFE", "RF_KFE", "RH_KFE"]
     assert anymal_c.total_mass == pytest.approx(52.1, abs=0.1)
+
+
+def test_an_edited_urdf_is_read_again_not_served_from_memory(tmp_path):
+    """The in-memory caches of morphologies and simulation models know the URDF's version, not only the YAML's."""
+    import os
+    import xml.etree.ElementTree as ET
+
+    import yaml
+
+    from robomimic_xfer.robots import load_sim_model
+    from robomimic_xfer.robots.config import ROBOTS_DIR
+    from robomimic_xfer.robots.urdf import example_robot_data_urdf
+
+    source = example_robot_data_urdf("solo8").path
+    urdf = tmp_path / "solo8_copy.urdf"
+    urdf.write_text(source.read_text())  # its package:// meshes resolve from anywhere
+    config = yaml.safe_load((ROBOTS_DIR / "solo8.yaml").read_text())
+    config.update(name="solo8_copy", urdf=urdf.name)
+    robot = tmp_path / "solo8_copy.yaml"
+    robot.write_text(yaml.safe_dump(config))
+    mass = load_morphology(robot).total_mass
+    before = load_sim_model(robot)
+    root = ET.parse(urdf).getroot()
+    inertial = next(link.find("inertial/mass") for link in root.iter("link") if link.find("inertial/mass") is not None)
+    inertial.set("value", repr(float(inertial.get("value")) + 1.0))
+    ET.ElementTree(root).write(urdf)
+    stat = urdf.stat()
+    os.utime(urdf, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # a later version, whatever the clock's resolution
+    assert load_morphology(robot).total_mass == pytest.approx(mass + 1.0)
+    assert float(load_sim_model(robot).model.body_subtreemass[1]) == pytest.approx(float(before.model.body_subtreemass[1]) + 1.0)
