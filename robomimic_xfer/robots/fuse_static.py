@@ -2,8 +2,9 @@
 
 A URDF gives every frame a link (ANYmal C has 79, for 13 moving bodies), and MuJoCo spends time on each body at
 every step (kinematics, inertia, velocities). A body without joints moves with its parent, so merging it there (its
-geoms moved, its inertia summed) leaves the physics as it was with fewer bodies (docs/benchmarks.md, "Fused static
-bodies"). The feet stay: the contact rule and every foot position read their bodies (``SimModel.foot_bodies``).
+geoms moved, its inertia summed) leaves the physics as it was with fewer bodies (docs/benchmarks_training.md,
+"Fused static bodies"). The feet stay: the contact rule and every foot position read their bodies
+(``SimModel.foot_bodies``).
 """
 
 from __future__ import annotations
