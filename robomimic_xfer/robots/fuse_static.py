@@ -12,13 +12,13 @@ from __future__ import annotations
 KEEP_SENSOR = "xfer_keep_"  # MuJoCo does not fuse a body a sensor refers to: these sensors keep the feet, then go
 
 
-def fuse_static(spec, keep: list[str]):
-    """``spec`` (an ``MjSpec`` of a robot on a free joint) with every jointless body but ``keep`` fused into the
-    nearest body that stays, and which body each fused link went into: (new spec, {link: body})."""
+def fuse_static(spec, compiled, keep: list[str]):
+    """``spec`` (an ``MjSpec`` of a robot on a free joint; ``compiled``, its compiled model) with every jointless
+    body but ``keep`` fused into the nearest body that stays, and which body each fused link went into:
+    (new spec, {link: body}). ``spec`` itself is used up: it gets the keeping sensors and ``fusestatic``."""
     import mujoco
 
-    original = spec.compile()
-    keep = [name for name in keep if mujoco.mj_name2id(original, mujoco.mjtObj.mjOBJ_BODY, name) >= 0]  # others: the caller's error
+    keep = [name for name in keep if mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, name) >= 0]  # others: the caller's error
     for body in keep:
         spec.add_sensor(name=KEEP_SENSOR + body, type=mujoco.mjtSensor.mjSENS_FRAMEPOS, objtype=mujoco.mjtObj.mjOBJ_BODY, objname=body)
     spec.compiler.fusestatic = True
@@ -28,7 +28,7 @@ def fuse_static(spec, keep: list[str]):
         if sensor.name.startswith(KEEP_SENSOR):
             fused.delete(sensor)
     fused.compiler.fusestatic = False
-    fused_into = _nearest_kept(original, {body.name for body in fused.worldbody.find_all(mujoco.mjtObj.mjOBJ_BODY)})
+    fused_into = _nearest_kept(compiled, {body.name for body in fused.worldbody.find_all(mujoco.mjtObj.mjOBJ_BODY)})
     return fused, {link: body for link, body in fused_into.items() if link != body}
 
 

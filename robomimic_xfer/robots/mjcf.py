@@ -32,6 +32,7 @@ from ..errors import XferError
 from ..paths import cache_dir
 from .collision_parts import parts_without_collision
 from .fuse_static import fuse_static
+from .config import load_robot_spec
 from .morphology import Morphology, load_morphology, robot_stamp
 from .mujoco_log import route_mujoco_warnings
 
@@ -276,8 +277,9 @@ def _compiled(morphology: Morphology):
         info = json.loads(info_path.read_text())
         return mujoco.MjModel.from_xml_path(str(xml_path)), info["notes"], info["fused_links"]
     spec, notes = build_spec(morphology)
-    notes += parts_without_collision(spec.compile())  # named by the links as written, before any is fused
-    spec, fused_links = fuse_static(spec, [leg.foot_frame for leg in morphology.legs.values()])
+    unfused = spec.compile()
+    notes += parts_without_collision(unfused)  # named by the links as written, before any is fused
+    spec, fused_links = fuse_static(spec, unfused, [leg.foot_frame for leg in morphology.legs.values()])
     folder.mkdir(parents=True, exist_ok=True)
     write_text_atomic(json.dumps({"notes": notes, "fused_links": fused_links}), info_path)
     write_text_atomic(spec.to_xml(), xml_path)
@@ -346,5 +348,5 @@ def _cached_sim_model(path: Path, stamp: tuple[int, ...]) -> SimModel:
 def load_sim_model(name_or_path: str | Path) -> SimModel:
     """The MuJoCo model of a shipped robot (by name) or a robot YAML (by path), cached in memory and on disk."""
     route_mujoco_warnings()
-    morphology = load_morphology(name_or_path)
-    return _cached_sim_model(morphology.spec.path, robot_stamp(morphology.spec))
+    spec = load_robot_spec(name_or_path)
+    return _cached_sim_model(spec.path, robot_stamp(spec))

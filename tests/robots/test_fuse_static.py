@@ -65,7 +65,7 @@ def test_fuse_static_keeps_the_bodies_asked_for_and_names_where_the_others_went(
     spec, _ = build_spec(sim.morphology)
     foot = sim.morphology.legs["FL"].foot_frame
     parent = spec.body(foot).parent.name  # a jointless link between the shank and the foot
-    fused, into = fuse_static(spec, [foot])
+    fused, into = fuse_static(spec, spec.compile(), [foot])
     model = fused.compile()
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, foot) >= 0
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, parent) < 0 and parent in into
