@@ -58,7 +58,7 @@ def main() -> None:
     shutil.rmtree(args.out, ignore_errors=True)
     train(TrainRequest("solo8", [motion.motion_id], task, args.out, budget_s=budget_s, record=False, snapshot_minutes=snapshots), store)
     for minutes in snapshots:
-        policy = load_torchscript(RunDir(args.out).snapshot_path(minutes))
+        policy, _ = load_torchscript(RunDir(args.out).snapshot_path(minutes))
         result, _ = evaluation_with_rollouts(store, "solo8", motion.motion_id, protocol, task, policy, args.out, simulation=cpu)
         rows[f"trained {minutes:g} min"] = result.metrics
     lines = RunDir(args.out).metrics()
