@@ -207,6 +207,7 @@ def train(
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     pca: Annotated[bool, typer.Option("--pca", help="Add the PCA motion reward.")] = False,
     resume: Annotated[Optional[Path], typer.Option(help="Run directory (its latest checkpoint) or checkpoint to continue from; the run goes on in its own folder unless --run-dir names a new one.", show_default=False)] = None,
+    init_from: Annotated[Optional[Path], typer.Option(help="Fine-tune: a new run that starts from this run directory's latest checkpoint (or this checkpoint), its actor and critic weights only (a fresh optimiser, iteration 0); any robot and motions whose observation and action sizes are the trained run's.", show_default=False)] = None,
     run_dir: Annotated[Optional[Path], typer.Option(help="Where to write the run: a new or empty folder (default runs/<robot>-<motion>-<time>).", show_default=False)] = None,
     force: Annotated[bool, typer.Option("--force", help="If --run-dir has content, move it aside (to <folder>.old-<time>) instead of refusing.")] = False,
     checkpoint_minutes: Annotated[float, typer.Option(min=0.1, help="Also checkpoint whenever this many minutes passed since the last checkpoint.")] = 5.0,
@@ -244,7 +245,7 @@ def train(
     name = motion_ids[0] if len(motion_ids) == 1 else f"{len(motion_ids)}-motions"
     resumed_run = resume_point(resume).run if resume is not None else None
     folder = run_dir or (resumed_run.path if resumed_run else Path("runs") / f"{target}-{name}-{clock.strftime('%Y%m%d-%H%M%S')}")
-    request = TrainRequest(robot, motion_ids, config, folder, seed, resume, budget_s, record, checkpoint_minutes=checkpoint_minutes, force=force)
+    request = TrainRequest(robot, motion_ids, config, folder, seed, resume, init_from, budget_s, record, checkpoint_minutes=checkpoint_minutes, force=force)
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
@@ -299,9 +300,9 @@ def _retargeted(store: MotionStore, robot: str, motion: str, method: str) -> str
 def eval_(
     run_dir: Annotated[Optional[Path], typer.Argument(metavar="RUN_DIR", help="A run directory of `xfer train` to evaluate.", show_default=False)] = None,
     baseline: Annotated[Optional[str], typer.Option(help="Evaluate a baseline instead of a run: open-loop.", show_default=False)] = None,
-    robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot.", show_default=False)] = None,
+    robot: Annotated[Optional[str], typer.Option(help="With --baseline: the target robot. With RUN_DIR: play the run's policy on this robot instead of its own, zero-shot (a run trained with observation.layout canonical, or a robot with the run robot's joints; --motion then names a motion for this robot, retargeted first if it is not).", show_default=False)] = None,
     motion: Annotated[Optional[str], typer.Option(help="With --baseline: the motion id (retargeted first if it is not). With RUN_DIR: the retargeted motion to play (default: the one it trained on; a run on several motions needs it).", show_default=False)] = None,
-    method: Annotated[str, typer.Option(help=f"With --baseline, when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
+    method: Annotated[str, typer.Option(help=f"With --baseline or --robot, when --motion is not retargeted yet: {' or '.join(RETARGET_METHODS)}.")] = "mask",
     protocol: Annotated[Optional[str], typer.Option(metavar="NAME|YAML", help=f"A shipped protocol ({', '.join(shipped_protocols())}; default {DEFAULT_PROTOCOL_NAME}; robustness adds a sweep over friction, payload, latency, motor strength and pushes) or a protocol YAML path (docs/metrics.md).", show_default=False)] = None,
     engine: Annotated[str, typer.Option(help="The simulator that plays the rollouts: " + "; ".join(f"{e.name} ({e.summary})" for e in ENGINES.values()) + ".")] = DEFAULT_ENGINE,
     output: Annotated[Optional[Path], typer.Option("--out", help="Result JSON (default RUN_DIR/eval.json, or runs/eval/<motion>-open-loop.json).", show_default=False)] = None,
@@ -335,9 +336,11 @@ def eval_(
                                         simulation=simulation)
         output = output or Path("runs") / "eval" / result_file_name(f"{motion_id}-open-loop", protocol, engine)
     else:
+        if robot is not None and motion is not None:
+            motion = _retargeted(motion_store, robot, motion, method)
         with err.status(f"evaluating {run_dir}{f' on {motion}' if motion else ''} ({settings.rollouts} rollouts)"):
             result = evaluate_run(run_dir, motion_store, settings, policy, rollouts_out=export_rollouts, motion_id=motion, engine=engine,
-                                  simulation=simulation)
+                                  simulation=simulation, robot=robot)
         output = output or run_dir / result_file_name("eval" if motion is None else f"eval-{result.motion_id}", protocol, engine)
     result.write(output)
     out.print(metrics_table(result))

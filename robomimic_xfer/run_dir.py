@@ -178,19 +178,20 @@ class ResumePoint:
     run: RunDir | None
 
 
-def resume_point(resume: Path) -> ResumePoint:
-    """The checkpoint ``--resume`` names: a run directory (its latest checkpoint) or a checkpoint file."""
+def resume_point(resume: Path, option: str = "--resume") -> ResumePoint:
+    """The checkpoint ``option`` (``--resume`` or ``--init-from``) names: a run directory (its latest checkpoint) or a
+    checkpoint file."""
     if resume.is_dir():
         run = RunDir(resume)
         checkpoints = run.checkpoints()
         if not checkpoints:
-            raise XferError(f"--resume {resume}: no {CHECKPOINTS}/model_<iteration>.pt in it")
+            raise XferError(f"{option} {resume}: no {CHECKPOINTS}/model_<iteration>.pt in it")
         iteration, path = checkpoints[-1]
         return ResumePoint(path, iteration, run)
     if not resume.is_file():
-        raise XferError(f"--resume {resume}: no such run directory or checkpoint")
+        raise XferError(f"{option} {resume}: no such run directory or checkpoint")
     match = CHECKPOINT_NAME.fullmatch(resume.name)
     if not match:
-        raise XferError(f"--resume {resume}: a checkpoint is named model_<iteration>.pt")
+        raise XferError(f"{option} {resume}: a checkpoint is named model_<iteration>.pt")
     owner = RunDir(resume.parent.parent) if resume.parent.name == CHECKPOINTS else None
     return ResumePoint(resume, int(match.group(1)), owner if owner is not None and owner.is_run() else None)

@@ -79,6 +79,13 @@ def test_every_task_key_is_in_the_train_doc():
     assert not [key for key in leaves(TaskConfig) if f"| `{key}` |" not in text]
 
 
+def test_every_descriptor_feature_is_in_the_train_doc():
+    from robomimic_xfer.robots.descriptor import FEATURES
+
+    text = (DOCS / "train.md").read_text()
+    assert not [name for name, size, _ in FEATURES if f"| `{name}` | {size} |" not in text]
+
+
 def test_every_protocol_key_and_metric_is_in_the_metrics_doc():
     from robomimic_xfer.evaluate.metrics import METRICS
     from robomimic_xfer.evaluate.protocol import EvalProtocol

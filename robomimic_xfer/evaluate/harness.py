@@ -15,7 +15,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import XferError
-from ..robots import load_sim_model
+from ..robots import load_morphology, load_sim_model
 from ..robots.mjcf import MODEL_PHYSICS_HZ
 from ..run_dir import RunDir
 from ..sim.backends import Simulation
@@ -55,30 +55,45 @@ def evaluate_open_loop(store: MotionStore, robot: str, motion_id: str, protocol:
 
 def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, policy_format: str = "torchscript",
                  rollouts_out: Path | None = None, motion_id: str | None = None, engine: str = DEFAULT_ENGINE,
-                 against_open_loop: bool = True, simulation: Simulation | None = None) -> EvalResult:
+                 against_open_loop: bool = True, simulation: Simulation | None = None, robot: str | None = None) -> EvalResult:
     """The trained policy of ``run_dir`` (``xfer train``'s run directory; its exported file in ``policy_format``) on
-    ``motion_id`` (any retargeted motion of the run's robot, trained on or not; default: the run's one motion),
+    ``motion_id`` (any retargeted motion of the run's robot, trained on or not; default: the run's one motion; with
+    ``robot``, a motion of that robot, zero-shot, where the policy fits it: ``run_subject``),
     against the open-loop baseline of the same reference (unless ``against_open_loop`` is False): ``open_loop`` holds
     the baseline's tracking metrics and ``worse_than_open_loop`` those on which the policy is worse (empty: it tracks
     at least as well everywhere). ``rollouts_out``: also write the policy's rollouts there as a LeRobot dataset."""
-    subject = run_subject(run_dir, policy_format, motion_id and store.row(motion_id)["motion_id"])
+    subject = run_subject(run_dir, policy_format, motion_id and store.row(motion_id)["motion_id"], robot)
     result, _ = evaluation_with_rollouts(store, subject.robot, subject.motion_id, protocol, subject.task, subject.policy,
                                          run_dir, against_open_loop=against_open_loop, rollouts_out=rollouts_out, engine=engine,
                                          simulation=simulation)
     return result.model_copy(update={"policy_format": policy_format, "training": training_summary(run_dir, subject.config)})
 
 
-def run_subject(run_dir: Path, policy_format: str = "torchscript", motion_id: str | None = None) -> RunSubject:
-    """``run_dir``'s policy on ``motion_id``; None picks the run's motion, which a run over several motions lacks."""
+def run_subject(run_dir: Path, policy_format: str = "torchscript", motion_id: str | None = None, robot: str | None = None) -> RunSubject:
+    """``run_dir``'s policy on ``motion_id``; None picks the run's motion, which a run over several motions lacks.
+    ``robot`` (a name or a robot YAML; None: the run's own) plays it on another robot, zero-shot, the motion named: a
+    policy of the canonical observation layout (``sim/joint_layout.py``) fits every robot, one of the robot layout
+    the robots with the same canonical joints as its own."""
     run = RunDir(run_dir)
     config = run.read_config()
     trained = config["motion_ids"]
-    if motion_id is None and len(trained) > 1:
+    task = TaskConfig.model_validate(config["task"])
+    other = None if robot is None else load_morphology(robot)
+    if other is not None and other.robot != config["robot"]:
+        own = load_morphology(config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"])
+        if task.observation.layout != "canonical" and other.canonical_joints != own.canonical_joints:
+            raise XferError(f"{run_dir}: trained for robot {config['robot']} in observation.layout {task.observation.layout!r}, "
+                            f"so its policy drives robots with its joints ({', '.join(own.canonical_joints)}) only, not {other.robot} "
+                            f"({other.dof} joints); a policy for other robots is trained with observation.layout canonical (docs/train.md)")
+        if motion_id is None:
+            raise XferError(f"{run_dir} on robot {robot}: name the motion to play (--motion ID, a motion of {robot})")
+    elif motion_id is None and len(trained) > 1:
         raise XferError(f"{run_dir} trained one policy on {len(trained)} motions ({', '.join(trained)}): "
                         "name the motion to play (--motion ID; any retargeted motion of its robot)")
+    else:
+        robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
     policy = load_run_policy(run, policy_format)
-    robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
-    return RunSubject(run_dir, config, robot, motion_id or trained[0], TaskConfig.model_validate(config["task"]), policy)
+    return RunSubject(run_dir, config, robot, motion_id or trained[0], task, policy)
 
 
 def training_summary(run_dir: Path, config: dict) -> TrainingSummary:

@@ -373,7 +373,11 @@ def record_rollouts_pybullet(sim: SimModel, reference: Reference, task: TaskConf
     ``reference``, in that order, with the same fields, shapes and units, except ``states``: MuJoCo full-physics
     states have no PyBullet equivalent, so it is an (R, T, 0) array. Rewards are the five terms of ``rewards.py``
     and their weighted total; the PCA motion reward is left out (no ``pca`` term, even where the task enables it).
-    Terminations are off and episodes start at the settled first pose, as in MuJoCo's evaluation."""
+    Terminations are off and episodes start at the settled first pose, as in MuJoCo's evaluation. A policy of the
+    ``canonical`` observation layout is refused: this engine builds the ``robot`` layout's observations only."""
+    if policy is not None and task.observation.layout != "robot":
+        raise XferError(f"the pybullet engine plays policies of observation.layout 'robot' only, not {task.observation.layout!r}: "
+                        "evaluate this run with --engine mujoco")
     groups = [_record_group(sim, scale, reference, task, protocol, policy) for scale in protocol.gain_scales]
     fields = {key: np.concatenate([group[key] for group in groups]) for key in groups[0] if key != "rewards"}
     rewards = {key: np.concatenate([group["rewards"][key] for group in groups]) for key in groups[0]["rewards"]}

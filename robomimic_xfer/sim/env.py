@@ -11,7 +11,9 @@ it, ``reference.resampled``) the action sets PD targets (eq. 1): reference angle
 cos and sin of 2 pi i / T (T: the last frame of the episode's motion), then the joint targets and foot contacts of
 the next ``observation.reference_frames`` reference frames, then the actor's memory of its last
 ``observation.history_steps`` steps (``history.py``). The critic also sees base height, base velocities, foot
-contacts and the reference angles, and with domain randomisation each copy's drawn factors.
+contacts and the reference angles, and with domain randomisation each copy's drawn factors. Every joint block of
+the observations and of the actions is laid out by ``observation.layout`` (``joint_layout.py``): the robot's own
+joints, or the 12 canonical slots with the robot's morphology descriptor after the actor's observation.
 Rewards: eqs. 4-6 (``rewards.py``), optionally plus the PCA motion reward (``pca.py``). Episodes end at the end of
 the reference (a time-out) or on the task's terminations (``TERMINATIONS``: non-foot contact, orientation error,
 joint error), each logged by cause; ended copies restart by themselves. With the task's ``randomization``
@@ -30,6 +32,7 @@ from ..quaternion import quat_rotate_inverse
 from ..robots.mjcf import SimModel
 from .backends import make_batch
 from .history import ObservationHistory
+from .joint_layout import joint_layout
 from .library import MotionLibrary
 from .motion_sampling import MotionSampler
 from .pca import MotionPCA, motion_features
@@ -74,7 +77,9 @@ class ImitationEnv:
         sim = sim.with_physics_hz(task.control.physics_hz)
         self.sim, self.task, self.num_envs = sim, task, envs
         self.dof = sim.morphology.dof
-        self.num_actions = self.dof * (2 if task.control.velocity_scale > 0 else 1)
+        self.layout = joint_layout(task.observation.layout, sim.morphology)
+        self.action_parts = 2 if task.control.velocity_scale > 0 else 1  # angle corrections, and velocity ones
+        self.num_actions = self.layout.width * self.action_parts  # what the policy outputs (``targets`` takes the robot's)
         self.episode_lengths = self.library.lengths - 1  # (M,) policy steps of a whole motion
         self.max_episode_length = int(self.episode_lengths.max())
         self.fps = self.library.fps
@@ -95,9 +100,9 @@ class ImitationEnv:
         self.states = self.initial_states[self.motion]
         self.index = np.zeros(envs, dtype=np.int64)
         self.start = np.zeros(envs, dtype=np.int64)  # the frame each copy's episode started at
-        self.previous_action = np.zeros((envs, self.num_actions))
+        self.previous_action = np.zeros((envs, self.dof * self.action_parts))
         self.first = np.ones(envs, dtype=bool)
-        self.history = ObservationHistory(envs, task.observation.history_steps, self.dof, self.num_actions)
+        self.history = ObservationHistory(envs, task.observation.history_steps, self.layout.width, self.num_actions)
         features = 4 + self.dof + 6  # quaternion, joint angles, base linear and angular velocity
         self.window = np.zeros((envs, task.pca.window, features)) if self.pca else None
         self.contacts = np.zeros((envs, 4), dtype=bool)
@@ -154,20 +159,22 @@ class ImitationEnv:
         qpos = self.states[:, self.batch.qpos]
         joint_pos, joint_vel, quat = self.randomizer.observation_noise(*self._joint_state(self.states), qpos[:, 3:7])
         phase = 2 * np.pi * self.index / self.episode_lengths[self.motion]
-        actor = np.hstack([quat, joint_pos, joint_vel, np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming(),
-                           self.history.observe(joint_pos, self.first)])
+        widen = self.layout.widen
+        actor = np.hstack([quat, widen(joint_pos), widen(joint_vel), np.cos(phase)[:, None], np.sin(phase)[:, None], self._upcoming(),
+                           self.history.observe(widen(joint_pos), self.first), np.tile(self.layout.descriptor, (self.num_envs, 1))])
         qvel = self.states[:, self.batch.qvel]
-        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, self.library.joint_pos[self.motion, self.index],
+        privileged = np.hstack([qpos[:, 2:3], qvel[:, :6], self.contacts, widen(self.library.joint_pos[self.motion, self.index]),
                                 self.randomizer.critic_features()])
         return actor, privileged
 
     def _upcoming(self) -> np.ndarray:
-        """(envs, frames * (dof + 4)): joint targets and foot contacts of the reference frames the next policy
-        steps track, from the current one on (the last frame repeats past the end)."""
+        """(envs, frames * (joint block + 4)): joint targets and foot contacts of the reference frames the next
+        policy steps track, from the current one on (the last frame repeats past the end)."""
         last = self.library.lengths[self.motion] - 1
         frames = np.minimum(self.index[:, None] + np.arange(self.task.observation.reference_frames), last[:, None])
         ref, motion = self.library, self.motion[:, None]
-        return np.hstack([ref.joint_pos[motion, frames].reshape(self.num_envs, -1), ref.contacts[motion, frames].reshape(self.num_envs, -1)])
+        targets = self.layout.widen(ref.joint_pos[motion, frames])
+        return np.hstack([targets.reshape(self.num_envs, -1), ref.contacts[motion, frames].reshape(self.num_envs, -1)])
 
     def terminations(self, nonfoot: np.ndarray, orientation: np.ndarray, joints_rms: np.ndarray) -> dict[str, np.ndarray]:
         """(envs,) bool per cause in ``TERMINATIONS``: which copies end their episode on it (False where it is off)."""
@@ -181,13 +188,15 @@ class ImitationEnv:
 
     # --- stepping ---
     def _correction(self, actions: np.ndarray) -> np.ndarray:
-        """The bounded correction the robot receives (rad, and rad/s): what the action-difference term compares."""
-        scales = np.full(self.num_actions, self.task.control.action_scale)
+        """The bounded correction the robot receives (rad, and rad/s): what the action-difference term compares;
+        ``actions`` are the robot's (``targets``)."""
+        scales = np.full(actions.shape[-1], self.task.control.action_scale)
         scales[self.dof :] = self.task.control.velocity_scale
         return scales * np.tanh(actions)
 
     def targets(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """PD targets (eq. 1) of ``actions`` at the current reference frames."""
+        """PD targets (eq. 1) of ``actions`` at the current reference frames; ``actions`` are the robot's joints'
+        (envs, parts x dof), out of the layout's slots (``JointLayout.narrow_actions``)."""
         control = self.task.control
         joint_target = self.library.joint_pos[self.motion, self.index] + control.action_scale * np.tanh(actions[:, : self.dof])
         velocity_target = self.library.joint_vel[self.motion, self.index].copy()
@@ -196,8 +205,10 @@ class ImitationEnv:
         return joint_target, velocity_target
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, StepInfo]:
-        """Advance every copy one policy step; returns (rewards, terminated, time_outs, info)."""
+        """Advance every copy one policy step on the policy's ``actions`` (envs, ``num_actions``); returns (rewards,
+        terminated, time_outs, info)."""
         sim, randomizer = self.sim, self.randomizer
+        actions = self.layout.narrow_actions(actions)
         joint_target, velocity_target = self.targets(actions)
         correction = self._correction(actions)
         kicks = randomizer.push(self.index - self.start)
@@ -246,7 +257,7 @@ class ImitationEnv:
             substep_joint_vel=qd_before,
         )
         self.previous_action = correction
-        self.history.push(correction)
+        self.history.push(self.layout.widen_actions(correction))
         self.first[:] = False
         done = terminated | time_outs
         self.reset(np.flatnonzero(done))

@@ -18,6 +18,7 @@ from ..robots.mjcf import MODEL_PHYSICS_HZ
 from ..yaml_config import (ConfigError, StrictModel, describe_validation_error, merged, read_yaml_mapping, shipped_names,
                            shipped_or_path, validate_yaml_content)
 from .backends import BACKENDS, DEFAULT_BACKEND
+from .joint_layout import DEFAULT_LAYOUT, LAYOUTS
 from .motion_sampling import MOTION_SAMPLERS
 from .randomization import Randomization
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
@@ -57,6 +58,7 @@ class Control(StrictModel):
 class Observation(StrictModel):
     reference_frames: int = Field(default=0, ge=0)  # upcoming reference frames (joint targets, contacts) the actor sees
     history_steps: int = Field(default=0, ge=0, le=50)  # past policy steps (observed angles, corrections) the actor sees
+    layout: Literal[tuple(LAYOUTS)] = DEFAULT_LAYOUT  # type: ignore[valid-type]  # joint blocks: the robot's joints or 12 canonical slots
 
 
 class MotionSampling(StrictModel):

@@ -42,6 +42,7 @@ class TrainRequest:
     run_dir: Path
     seed: int = 0
     resume: Path | None = None
+    init_from: Path | None = None  # fine-tuning: start from this run's (or checkpoint's) weights, any robot and motions
     budget_s: float | None = None  # stop after this much wall time, whatever the iteration count
     record: bool = True  # log the metrics live to a Rerun recording, ``run_dir/training.rrd``
     snapshot_minutes: tuple[float, ...] = ()  # also export the policy after these many minutes of training
@@ -99,7 +100,7 @@ def torch_device(task: TaskConfig) -> str:
 
 def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     """Train into ``request.run_dir``, checkpointing as it goes; returns the exported policy's path. Everything
-    is checked (resume checkpoint included) before the run folder is touched; Ctrl-C or SIGTERM saves a checkpoint
+    is checked (a resume's or fine-tuning's checkpoint included) before the run folder is touched; Ctrl-C or SIGTERM saves a checkpoint
     and the policy, then raises ``TrainingInterrupted``."""
     quiet_tensorflow()
     from rsl_rl.runners import OnPolicyRunner
@@ -110,6 +111,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     library = MotionLibrary.of([load_reference(store, request.robot, motion_id, rate) for motion_id in request.motion_ids])
     run = RunDir(request.run_dir)
     resume, saved = _resume_point(request, sim.morphology.robot)
+    init, weights = _init_point(request)
     pca = (reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints, rate)
            if task.pca.enabled else None)
     device = torch_device(task)
@@ -123,10 +125,13 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
             "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
             "observation_size": env.env.observations()[0].shape[1], "action_size": env.num_actions,
             "resumed_from": None if resume is None else str(resume.checkpoint),
+            "initialized_from": None if init is None else str(init.checkpoint),
         }
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
             runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device=device)
-        start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config) + 1
+        if init is not None:
+            _load_checkpoint(runner, init, weights, config, "--init-from", FINE_TUNED_PARTS)
+        start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config, "--resume") + 1
         _prepare_run_dir(request, run, resume)
         run.write_config(config)
         if pca is not None:
@@ -243,14 +248,11 @@ def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None
     if request.resume is None:
         return None, None
     point = resume_point(request.resume)
-    saved = _read_checkpoint(point.checkpoint)
+    saved = _read_checkpoint(point.checkpoint, "--resume")
     infos = saved.get("infos") or {}
     if infos.get("robot") != robot:
         raise XferError(f"--resume {point.checkpoint}: trained for robot {infos.get('robot')!r}, not {robot!r}")
-    # the network the checkpoint records; one written before checkpoints recorded it: its run's task
-    network = infos.get("network") or (point.run.read_config()["task"].get("ppo", {}) if point.run is not None else {})
-    differ = [f"ppo.{key}: the checkpoint's {network[key]!r}, this task's {value!r}"
-              for key, value in network_of(request.task).items() if key in network and network[key] != value]
+    differ = _network_differences(point, saved, request.task)
     if differ:
         raise XferError(f"--resume {point.checkpoint}: its networks are not this task's ({'; '.join(differ)}); "
                         "resume with the task it was trained with, or start a new run")
@@ -266,25 +268,67 @@ def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None
     return point, saved
 
 
-def _read_checkpoint(path: Path) -> dict:
+def _init_point(request: TrainRequest) -> tuple[ResumePoint | None, dict | None]:
+    """The checkpoint a fine-tuning run starts from and its content, after checking it is one of ``xfer train``'s
+    with this task's network shape; (None, None) for a run from scratch. Any robot and motions: what must fit is
+    the networks' sizes, checked when they are loaded."""
+    if request.init_from is None:
+        return None, None
+    if request.resume is not None:
+        raise XferError("give --resume (continue a run: its optimiser, learning rate and iteration count) or --init-from "
+                        "(a new run starting from a trained run's weights), not both")
+    point = resume_point(request.init_from, "--init-from")
+    saved = _read_checkpoint(point.checkpoint, "--init-from")
+    differ = _network_differences(point, saved, request.task)
+    if differ:
+        raise XferError(f"--init-from {point.checkpoint}: its networks are not this task's ({'; '.join(differ)}); "
+                        "fine-tune with a task of the same network keys")
+    return point, saved
+
+
+FINE_TUNED_PARTS = {"actor": True, "critic": True, "optimizer": False, "iteration": False}  # what --init-from loads
+
+
+def _network_differences(point: ResumePoint, saved: dict, task: TaskConfig) -> list[str]:
+    """The ``NETWORK_KEYS`` where ``saved`` (``point``'s content) differs from ``task``, each naming both values."""
+    infos = saved.get("infos") or {}
+    # the network the checkpoint records; one written before checkpoints recorded it: its run's task
+    network = infos.get("network") or (point.run.read_config()["task"].get("ppo", {}) if point.run is not None else {})
+    return [f"ppo.{key}: the checkpoint's {network[key]!r}, this task's {value!r}"
+            for key, value in network_of(task).items() if key in network and network[key] != value]
+
+
+def _read_checkpoint(path: Path, option: str) -> dict:
     try:
         saved = torch.load(path, weights_only=True)
     except Exception as exc:  # torch raises pickle, zip and runtime errors alike for files it cannot read
-        raise XferError(f"--resume {path}: not a checkpoint written by `xfer train` ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from exc
+        raise XferError(f"{option} {path}: not a checkpoint written by `xfer train` ({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from exc
     if not isinstance(saved, dict) or "actor_state_dict" not in saved or "iter" not in saved:
-        raise XferError(f"--resume {path}: not a checkpoint written by `xfer train` (no actor_state_dict / iter)")
+        raise XferError(f"{option} {path}: not a checkpoint written by `xfer train` (no actor_state_dict / iter)")
     return saved
 
 
-def _load_checkpoint(runner, point: ResumePoint, saved: dict, config: dict) -> int:
-    """Load ``saved`` (``point``'s content) into ``runner``; returns its iteration. A checkpoint whose networks do
-    not fit this task's observation and action sizes is refused here, before anything is written."""
+def _load_checkpoint(runner, point: ResumePoint, saved: dict, config: dict, option: str, parts: dict | None = None) -> int:
+    """Load ``parts`` of ``saved`` (``point``'s content; None: everything, as a resume does) into ``runner``;
+    returns its iteration. A checkpoint whose networks do not fit this task's observation and action sizes is
+    refused here, naming both, before anything is written."""
     try:
-        runner.alg.load(saved, None, True)
+        runner.alg.load(saved, parts, True)
     except (RuntimeError, KeyError, ValueError) as exc:
-        raise XferError(f"--resume {point.checkpoint}: its networks do not fit this task (observation size "
-                        f"{config['observation_size']}, action size {config['action_size']}): {str(exc).splitlines()[0]}") from exc
+        trained = _trained_sizes(point, saved)
+        raise XferError(f"{option} {point.checkpoint}: its networks do not fit this task ({trained}; this task's robot "
+                        f"{config['robot']}: observation size {config['observation_size']}, action size {config['action_size']}): "
+                        f"{str(exc).splitlines()[0]}") from exc
     return int(saved["iter"])
+
+
+def _trained_sizes(point: ResumePoint, saved: dict) -> str:
+    """What the checkpoint was trained on, in words: its robot, and its run's observation and action sizes."""
+    robot = (saved.get("infos") or {}).get("robot")
+    if point.run is None:
+        return f"trained for robot {robot}"
+    config = point.run.read_config()
+    return f"trained for robot {robot}: observation size {config['observation_size']}, action size {config['action_size']}"
 
 
 def _prepare_run_dir(request: TrainRequest, run: RunDir, resume: ResumePoint | None) -> None:
