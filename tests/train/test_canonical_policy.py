@@ -24,11 +24,13 @@ CANONICAL = with_overrides(tiny_task(), {"observation.layout": "canonical"}, "te
 ONE = load_protocol(seeds=[0], gain_scales=[1.0])
 
 
-@pytest.fixture
-def canonical_run(solo8_motion, tmp_path):
+@pytest.fixture(scope="module")
+def canonical_run(solo8_motion, tmp_path_factory):
+    """A canonical-layout run on Solo8, shared by this module's tests (they read it, never write into it)."""
     store, motion_id = solo8_motion
-    train(TrainRequest("solo8", [motion_id], CANONICAL, tmp_path / "solo8", record=False), store)
-    return tmp_path / "solo8"
+    run = tmp_path_factory.mktemp("canonical") / "solo8"
+    train(TrainRequest("solo8", [motion_id], CANONICAL, run, record=False), store)
+    return run
 
 
 def test_a_canonical_policy_plays_zero_shot_on_another_robot_and_on_one_added_by_yaml(canonical_run, solo8_motion, tmp_path):
