@@ -8,27 +8,17 @@ import mujoco
 import numpy as np
 import pytest
 
-from robomimic_xfer.loaders.ingest import ingest
-from robomimic_xfer.retarget.pipeline import processed_motion, retarget_motion
+from robomimic_xfer.retarget.pipeline import retarget_motion
 from robomimic_xfer.robots import load_sim_model
 from robomimic_xfer.sim.env import RESET_FOOT_MARGIN_M, TERMINATIONS, ImitationEnv
 from robomimic_xfer.sim.library import FIELDS, MotionLibrary
 from robomimic_xfer.sim.pca import fit_motion_pca, motion_features
 from robomimic_xfer.sim.reference import reference_from_motion
 from robomimic_xfer.sim.task import load_task
-from robomimic_xfer.store import MotionStore
 from tests.robots.test_morphology import SHIPPED
 
 TASK = load_task()  # the default, faithful task
 PAPER = load_task("paper")
-
-
-@pytest.fixture(scope="module")
-def trot(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("env") / "store")
-    ingest(None, store)
-    raw = store.catalog(stage="raw")
-    return processed_motion(store, raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0])
 
 
 def _reference(trot, robot):

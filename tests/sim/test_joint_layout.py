@@ -11,8 +11,7 @@ import pytest
 import yaml
 
 from robomimic_xfer.canonical import CANONICAL_JOINTS, LEGS
-from robomimic_xfer.loaders.ingest import ingest
-from robomimic_xfer.retarget.pipeline import processed_motion, retarget_motion
+from robomimic_xfer.retarget.pipeline import retarget_motion
 from robomimic_xfer.robots import load_morphology, load_sim_model
 from robomimic_xfer.robots.config import ROBOTS_DIR
 from robomimic_xfer.robots.descriptor import DESCRIPTOR_SIZE, FEATURES, LENGTH_SCALE_M, morphology_descriptor
@@ -20,7 +19,6 @@ from robomimic_xfer.sim.env import ImitationEnv
 from robomimic_xfer.sim.joint_layout import LAYOUTS, joint_layout
 from robomimic_xfer.sim.reference import reference_from_motion
 from robomimic_xfer.sim.task import load_task, with_overrides
-from robomimic_xfer.store import MotionStore
 
 CANONICAL = with_overrides(load_task(), {"observation.layout": "canonical"}, "test")
 
@@ -80,14 +78,6 @@ def test_the_descriptor_reads_the_robot_not_its_name(tmp_path):
     haa = [i for i, joint in enumerate(CANONICAL_JOINTS) if joint.endswith("HAA")]
     assert not _feature(solo8, "joint_lower")[haa].any() and not _feature(solo8, "torque_limit")[haa].any()
     assert _feature(solo8, "mass")[0] == pytest.approx(math.log10(load_morphology("solo8").total_mass / 10))
-
-
-@pytest.fixture(scope="module")
-def trot(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("layout") / "store")
-    ingest(None, store)
-    raw = store.catalog(stage="raw")
-    return processed_motion(store, raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0])
 
 
 def _env(trot, robot: str, task) -> ImitationEnv:
