@@ -191,7 +191,10 @@ PRESETS = {"quick": 100}  # preset name -> PPO iterations
 
 @app.command()
 def train(
-    robot: Annotated[str, typer.Option("--robot", help="Target robot: a shipped robot's name or a robot YAML path.", show_default=False)],
+    robot: Annotated[Optional[str], typer.Option("--robot", help="Target robot: a shipped robot's name or a robot YAML path.", show_default=False)] = None,
+    robots: Annotated[
+        Optional[str], typer.Option("--robots", metavar="R1,R2,...", help="Train one policy for several robots instead (names or robot YAML paths): each gets an equal share of --envs, its own references of --motion/--motions, and the task's observation.layout becomes canonical (docs/train.md, \"One policy, many robots\").", show_default=False)
+    ] = None,
     motion: Annotated[
         Optional[str], typer.Option("--motion", help="Motion id: retargeted for --robot, or raw/processed (retargeted first).", show_default=False)
     ] = None,
@@ -231,21 +234,31 @@ def train(
         raise XferError(f"--preset {preset!r}: expected one of {', '.join(PRESETS)}")
     if (motion is None) == (motions is None):
         raise XferError("give --motion ID (one motion) or --motions all|ID,ID,...|label:TEXT (one policy on several)")
+    if (robot is None) == (robots is None):
+        raise XferError("give --robot ROBOT (a policy for one robot) or --robots R1,R2,... (one policy for several)")
+    targets = [robot] if robot is not None else [part.strip() for part in robots.split(",") if part.strip()]
+    if not targets:
+        raise XferError(f"--robots {robots!r}: expected a comma list of robot names or robot YAML paths")
     config, budget_s = with_budget(load_task(task), iterations or PRESETS.get(preset or ""), minutes, envs)
     ppo = config.ppo
     config = config.model_copy(update={"pca": config.pca.model_copy(update={"enabled": pca or config.pca.enabled})})
+    if robots is not None:
+        config = config.model_copy(update={"observation": config.observation.model_copy(update={"layout": "canonical"})})
     if backend is not None or device is not None:
         config = _simulation(backend, device, config.backend).applied_to(config)
     motion_store = MotionStore.existing(store)
-    target = load_morphology(robot).robot
-    if motion is not None:
-        motion_ids = [_retargeted(motion_store, robot, motion, method)]
-    else:
-        motion_ids = [_retargeted(motion_store, robot, each, method) for each in select_motions(motion_store, target, motions, method)]
-    name = motion_ids[0] if len(motion_ids) == 1 else f"{len(motion_ids)}-motions"
+    names = [load_morphology(each).robot for each in targets]
+    if len(set(names)) < len(names):
+        raise XferError(f"--robots {robots}: a robot given twice ({', '.join(names)})")
+    trained = [(each, _motions_for(motion_store, each, name, motion, motions, method)) for each, name in zip(targets, names)]
+    count = sum(len(ids) for _, ids in trained)
+    label = trained[0][1][0] if count == 1 else f"{count}-motions"
     resumed_run = resume_point(resume).run if resume is not None else None
-    folder = run_dir or (resumed_run.path if resumed_run else Path("runs") / f"{target}-{name}-{clock.strftime('%Y%m%d-%H%M%S')}")
-    request = TrainRequest(robot, motion_ids, config, folder, seed, resume, init_from, budget_s, record, checkpoint_minutes=checkpoint_minutes, force=force)
+    folder = run_dir or (resumed_run.path if resumed_run else Path("runs") / f"{'+'.join(names)}-{label}-{clock.strftime('%Y%m%d-%H%M%S')}")
+    (first, first_ids), *more = trained
+    request = TrainRequest(first, first_ids, config, folder, seed, resume, init_from, budget_s, record, checkpoint_minutes=checkpoint_minutes,
+                           force=force, more_robots=dict(more))
+    target = ", ".join(names)
     columns = (TextColumn("training {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                TextColumn("{task.fields[status]}"))
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
@@ -259,7 +272,15 @@ def train(
             bar.update(job, completed=done, status=status)
 
         policy = run_training(request, motion_store, report)
-    out.print(f"trained {target} on {', '.join(motion_ids)}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
+    out.print(f"trained {target} on {', '.join(request.all_motion_ids)}: run {folder}, policy {policy}", highlight=False, soft_wrap=True)
+
+
+def _motions_for(store: MotionStore, robot: str, name: str, motion: str | None, motions: str | None, method: str) -> list[str]:
+    """The ids of ``--motion`` or ``--motions`` retargeted for ``robot`` (a name or YAML path; ``name``: its name),
+    retargeted now by ``method`` where not yet."""
+    if motion is not None:
+        return [_retargeted(store, robot, motion, method)]
+    return [_retargeted(store, robot, each, method) for each in select_motions(store, name, motions, method)]
 
 
 def _simulation(backend: str | None, device: str | None, default: str) -> Simulation:

@@ -3,8 +3,8 @@
 ::
 
     RUN_DIR/
-      config.json                   what is trained: robot, motions (``motion_ids``), task, seed, sizes, machine
-                                    (written atomically)
+      config.json                   what is trained: robot, motions (``motion_ids``), every robot with its
+                                    motions (``robots``), task, seed, sizes, machine (written atomically)
       metrics.jsonl                 one JSON line per PPO iteration, appended and flushed; a kill can tear at most
                                     the last line, which readers skip
       checkpoints/model_<it>.pt     rsl-rl checkpoints after iteration <it>, written atomically
@@ -41,6 +41,12 @@ ONNX_POLICY = "policy.onnx"
 TRAINING_RECORDING = "training.rrd"
 REQUIRED_CONFIG_KEYS = ("robot", "robot_yaml", "motion_ids", "task")
 CHECKPOINT_NAME = re.compile(r"model_(\d+)\.pt")
+
+
+def trained_robots(config: dict) -> dict[str, dict]:
+    """Robot name -> its ``robot_yaml`` and ``motion_ids``, for every robot a run's ``config.json`` trained on
+    (``robots``; the first is also ``robot``). A run written before runs over several robots names its one robot."""
+    return config.get("robots") or {config["robot"]: {"robot_yaml": config["robot_yaml"], "motion_ids": config["motion_ids"]}}
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from .. import __version__
 from ..errors import XferError
 from ..robots import load_morphology, load_sim_model
 from ..robots.mjcf import MODEL_PHYSICS_HZ
-from ..run_dir import RunDir
+from ..run_dir import RunDir, trained_robots
 from ..sim.backends import Simulation
 from ..sim.pca import MotionPCA
 from ..sim.reference import load_reference, reference_pca
@@ -70,30 +70,36 @@ def evaluate_run(run_dir: Path, store: MotionStore, protocol: EvalProtocol, poli
 
 
 def run_subject(run_dir: Path, policy_format: str = "torchscript", motion_id: str | None = None, robot: str | None = None) -> RunSubject:
-    """``run_dir``'s policy on ``motion_id``; None picks the run's motion, which a run over several motions lacks.
-    ``robot`` (a name or a robot YAML; None: the run's own) plays it on another robot, zero-shot, the motion named: a
-    policy of the canonical observation layout (``sim/joint_layout.py``) fits every robot, one of the robot layout
-    the robots with the same canonical joints as its own."""
+    """``run_dir``'s policy on ``motion_id``; None picks the motion the run trained on for that robot, which a run
+    over several motions lacks. ``robot`` (a name or a robot YAML; None: the run's own, for a run over several
+    robots the one that trained on ``motion_id``) plays it on any robot the run trained on, or on another one,
+    zero-shot, the motion named: a policy of the canonical observation layout (``sim/joint_layout.py``) fits every
+    robot, one of the robot layout the robots with the same canonical joints as its own."""
     run = RunDir(run_dir)
     config = run.read_config()
-    trained = config["motion_ids"]
     task = TaskConfig.model_validate(config["task"])
-    other = None if robot is None else load_morphology(robot)
-    if other is not None and other.robot != config["robot"]:
+    trained = trained_robots(config)
+    if robot is None and len(trained) > 1:
+        robot = next((name for name, entry in trained.items() if motion_id in entry["motion_ids"]), None)
+        if robot is None:
+            raise XferError(f"{run_dir} trained one policy on robots {', '.join(trained)}: name the robot to play it on (--robot NAME|YAML)"
+                            + ("" if motion_id is None else f"; {motion_id} is none of the motions it trained on"))
+    other = None if robot is None or robot in trained else load_morphology(robot)
+    name = other.robot if other is not None else robot or config["robot"]
+    if name in trained:
+        yaml_path, motions = trained[name]["robot_yaml"], trained[name]["motion_ids"]
+        robot = yaml_path if Path(yaml_path).is_file() else name
+    else:
         own = load_morphology(config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"])
         if task.observation.layout != "canonical" and other.canonical_joints != own.canonical_joints:
             raise XferError(f"{run_dir}: trained for robot {config['robot']} in observation.layout {task.observation.layout!r}, "
                             f"so its policy drives robots with its joints ({', '.join(own.canonical_joints)}) only, not {other.robot} "
                             f"({other.dof} joints); a policy for other robots is trained with observation.layout canonical (docs/train.md)")
-        if motion_id is None:
-            raise XferError(f"{run_dir} on robot {robot}: name the motion to play (--motion ID, a motion of {robot})")
-    elif motion_id is None and len(trained) > 1:
-        raise XferError(f"{run_dir} trained one policy on {len(trained)} motions ({', '.join(trained)}): "
-                        "name the motion to play (--motion ID; any retargeted motion of its robot)")
-    else:
-        robot = config["robot_yaml"] if Path(config["robot_yaml"]).is_file() else config["robot"]
-    policy = load_run_policy(run, policy_format)
-    return RunSubject(run_dir, config, robot, motion_id or trained[0], task, policy)
+        motions = []
+    if motion_id is None and len(motions) != 1:
+        raise XferError(f"{run_dir} on robot {name}: name the motion to play (--motion ID, a motion of {name}"
+                        + (f"; the run trained on {len(motions)}: {', '.join(motions)})" if motions else ")"))
+    return RunSubject(run_dir, config, robot, motion_id or motions[0], task, load_run_policy(run, policy_format))
 
 
 def training_summary(run_dir: Path, config: dict) -> TrainingSummary:

@@ -1,4 +1,5 @@
-"""``xfer train``: PPO (rsl-rl-lib) on one retargeted motion or several (a generalist), into a run directory.
+"""``xfer train``: PPO (rsl-rl-lib) on one retargeted motion or several (a generalist), of one robot or several
+(one policy for them all, ``sim/fleet.py``), into a run directory.
 
 The run directory's layout and rules are ``run_dir``'s; each ``metrics.jsonl`` line holds one iteration's reward
 terms, tracking, termination causes, episode lengths, losses and timings.
@@ -13,7 +14,7 @@ import platform
 import signal
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import torch
@@ -26,6 +27,7 @@ from ..robots import load_sim_model
 from ..run_dir import ResumePoint, RunDir, prepare_new_run, resume_point
 from ..sim.backends import check_backend
 from ..sim.env import ImitationEnv
+from ..sim.fleet import FleetEnv, split_copies
 from ..sim.library import MotionLibrary
 from ..sim.reference import load_reference, reference_pca
 from ..sim.task import TaskConfig
@@ -48,6 +50,16 @@ class TrainRequest:
     snapshot_minutes: tuple[float, ...] = ()  # also export the policy after these many minutes of training
     checkpoint_minutes: float = 5.0  # also checkpoint whenever this much wall time passed since the last checkpoint
     force: bool = False  # a new run into a folder with content moves that content aside instead of refusing
+    more_robots: dict[str, list[str]] = field(default_factory=dict)  # one policy for several robots: further robot -> its motions
+
+    @property
+    def robots(self) -> list[tuple[str, list[str]]]:
+        """(robot, its motion ids) of every robot the run trains, ``robot`` first."""
+        return [(self.robot, list(self.motion_ids)), *((robot, list(ids)) for robot, ids in self.more_robots.items())]
+
+    @property
+    def all_motion_ids(self) -> list[str]:
+        return [motion_id for _, ids in self.robots for motion_id in ids]
 
 
 UNBOUNDED_ITERATIONS = 10**9  # the iteration limit of a run bounded by wall time alone
@@ -106,24 +118,29 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     from rsl_rl.runners import OnPolicyRunner
 
     task = request.task
-    sim = load_sim_model(request.robot)
+    sims = [load_sim_model(robot) for robot, _ in request.robots]
+    names = [sim.morphology.robot for sim in sims]
+    _check_fleet(request, names)
     rate = task.control.policy_hz
-    library = MotionLibrary.of([load_reference(store, request.robot, motion_id, rate) for motion_id in request.motion_ids])
+    libraries = [MotionLibrary.of([load_reference(store, robot, motion_id, rate) for motion_id in ids]) for robot, ids in request.robots]
     run = RunDir(request.run_dir)
-    resume, saved = _resume_point(request, sim.morphology.robot)
+    resume, saved = _resume_point(request, names)
     init, weights = _init_point(request)
-    pca = (reference_pca(store, sim.morphology.robot, task.pca.window, task.pca.components, sim.morphology.canonical_joints, rate)
+    pca = (reference_pca(store, names[0], task.pca.window, task.pca.components, sims[0].morphology.canonical_joints, rate)
            if task.pca.enabled else None)
     device = torch_device(task)
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
-    env = RslImitationEnv(ImitationEnv(sim, library, task, task.ppo.envs, request.seed, pca), cfg={"task": task.model_dump()}, device=device)
+    fleet = _fleet(sims, libraries, task, request.seed, pca)
+    env = RslImitationEnv(fleet, cfg={"task": task.model_dump()}, device=device)
     try:
         config = {
-            "robot": sim.morphology.robot, "robot_yaml": str(sim.morphology.spec.path), "motion_ids": list(request.motion_ids),
+            "robot": names[0], "robot_yaml": str(sims[0].morphology.spec.path), "motion_ids": request.all_motion_ids,
+            "robots": {name: {"robot_yaml": str(sim.morphology.spec.path), "motion_ids": ids, "envs": member.num_envs}
+                       for name, sim, (_, ids), member in zip(names, sims, request.robots, fleet.members)},
             "seed": request.seed, "task": task.model_dump(), "toolkit_version": __version__,
             "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
-            "observation_size": env.env.observations()[0].shape[1], "action_size": env.num_actions,
+            "observation_size": fleet.observations()[0].shape[1], "action_size": env.num_actions,
             "resumed_from": None if resume is None else str(resume.checkpoint),
             "initialized_from": None if init is None else str(init.checkpoint),
         }
@@ -139,23 +156,51 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         recording = _training_recording(request, run)
         try:
             with _sigterm_as_interrupt():
-                _learn(request, runner, env, run, recording, start_iteration, sim.morphology.robot, progress)
+                _learn(request, runner, env, run, recording, start_iteration, names, progress)
         finally:
             recording.close()
     finally:
-        env.env.batch.close()
+        fleet.close()
     return run.policy_path
+
+
+def _check_fleet(request: TrainRequest, names: list[str]) -> None:
+    """A run over several robots: distinct robots, the canonical layout, no PCA reward (it is fitted per robot)."""
+    if len(names) == 1:
+        return
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise XferError(f"robot {', '.join(twice)} given twice; a run over several robots trains each once")
+    if request.task.observation.layout != "canonical":
+        raise XferError(f"one policy over robots {', '.join(names)} needs observation.layout canonical (docs/train.md), "
+                        f"not {request.task.observation.layout!r}")
+    if request.task.pca.enabled:
+        raise XferError("the PCA motion reward is fitted to one robot's motions; a run over several robots trains without it")
+
+
+def _fleet(sims: list, libraries: list[MotionLibrary], task: TaskConfig, seed: int, pca) -> FleetEnv:
+    """One ``ImitationEnv`` per robot, the task's copies split between them, robot k's draws seeded ``seed + k``;
+    the members made so far are closed if one fails."""
+    members: list[ImitationEnv] = []
+    try:
+        for k, (sim, library, envs) in enumerate(zip(sims, libraries, split_copies(task.ppo.envs, len(sims)))):
+            members.append(ImitationEnv(sim, library, task, envs, seed + k, pca))
+        return FleetEnv(members)
+    except BaseException:
+        for member in members:
+            member.batch.close()
+        raise
 
 
 class TrainingInterrupted(XferError):
     """Ctrl-C or SIGTERM stopped training; the last finished iteration's checkpoint and policy are saved."""
 
 
-def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, recording, start_iteration: int, robot: str,
+def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, recording, start_iteration: int, robots: list[str],
            progress) -> None:
     """PPO iterations from ``start_iteration`` until the task's iterations or the wall-time budget run out."""
     task = request.task
-    infos = {"robot": robot, "motion_ids": list(request.motion_ids), "network": network_of(task)}
+    infos = {"robot": robots[0], "robots": robots, "motion_ids": request.all_motion_ids, "network": network_of(task)}
     started = last_save = time.perf_counter()
     total = task.ppo.iterations
     steps_per_iteration = task.ppo.steps_per_env * task.ppo.envs  # policy steps, all copies together
@@ -172,7 +217,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
     try:
         for iteration in range(start_iteration, start_iteration + total):
             tick = time.perf_counter()
-            env.env.randomizer.widen(iteration * steps_per_iteration)
+            env.env.widen_randomization(iteration * steps_per_iteration)
             with torch.inference_mode():
                 for _ in range(task.ppo.steps_per_env):
                     actions = runner.alg.act(observations)
@@ -187,7 +232,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
                 "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
                 "env_steps": (iteration + 1) * steps_per_iteration, "elapsed_s": time.perf_counter() - started,
                 **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
-                **({"randomization/spread": env.env.randomizer.spread} if task.randomization.curriculum_steps else {}),
+                **({"randomization/spread": env.env.randomization_spread} if task.randomization.curriculum_steps else {}),
             }
             if not all(math.isfinite(value) for key, value in line.items() if key.startswith("loss/")):
                 raise XferError(f"iteration {iteration}: PPO losses are not finite ({', '.join(f'{k} {v}' for k, v in line.items() if k.startswith('loss/'))}); "
@@ -242,16 +287,17 @@ def _training_recording(request: TrainRequest, run: RunDir):
     return TrainingRecording(run.recording_path if request.record else None, run.metrics() if request.record else ())
 
 
-def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None, dict | None]:
+def _resume_point(request: TrainRequest, robots: list[str]) -> tuple[ResumePoint | None, dict | None]:
     """The checkpoint to resume from and its content, after checking it is one of ``xfer train``'s, trained for
-    this robot with this task's network; (None, None) for a new run."""
+    these robots with this task's network; (None, None) for a new run."""
     if request.resume is None:
         return None, None
     point = resume_point(request.resume)
     saved = _read_checkpoint(point.checkpoint, "--resume")
     infos = saved.get("infos") or {}
-    if infos.get("robot") != robot:
-        raise XferError(f"--resume {point.checkpoint}: trained for robot {infos.get('robot')!r}, not {robot!r}")
+    trained = infos.get("robots") or [infos.get("robot")]  # a checkpoint of before multi-robot runs names its one robot
+    if trained != robots:
+        raise XferError(f"--resume {point.checkpoint}: trained for robot {', '.join(map(str, trained))}, not {', '.join(robots)}")
     differ = _network_differences(point, saved, request.task)
     if differ:
         raise XferError(f"--resume {point.checkpoint}: its networks are not this task's ({'; '.join(differ)}); "
@@ -262,8 +308,8 @@ def _resume_point(request: TrainRequest, robot: str) -> tuple[ResumePoint | None
             raise XferError(f"--resume {point.checkpoint}: not the latest checkpoint of {point.run.path} ({latest[1].name} is); "
                             "resume from it into a new --run-dir to branch off")
         trained = point.run.read_config()["motion_ids"]
-        if trained != list(request.motion_ids):
-            raise XferError(f"--resume {point.run.path}: the run trains {', '.join(trained)}, not {', '.join(request.motion_ids)}; "
+        if trained != request.all_motion_ids:
+            raise XferError(f"--resume {point.run.path}: the run trains {', '.join(trained)}, not {', '.join(request.all_motion_ids)}; "
                             "resume into a new --run-dir to train on other motions")
     return point, saved
 
@@ -317,14 +363,15 @@ def _load_checkpoint(runner, point: ResumePoint, saved: dict, config: dict, opti
     except (RuntimeError, KeyError, ValueError) as exc:
         trained = _trained_sizes(point, saved)
         raise XferError(f"{option} {point.checkpoint}: its networks do not fit this task ({trained}; this task's robot "
-                        f"{config['robot']}: observation size {config['observation_size']}, action size {config['action_size']}): "
+                        f"{', '.join(config['robots'])}: observation size {config['observation_size']}, action size {config['action_size']}): "
                         f"{str(exc).splitlines()[0]}") from exc
     return int(saved["iter"])
 
 
 def _trained_sizes(point: ResumePoint, saved: dict) -> str:
     """What the checkpoint was trained on, in words: its robot, and its run's observation and action sizes."""
-    robot = (saved.get("infos") or {}).get("robot")
+    infos = saved.get("infos") or {}
+    robot = ", ".join(map(str, infos.get("robots") or [infos.get("robot")]))
     if point.run is None:
         return f"trained for robot {robot}"
     config = point.run.read_config()

@@ -95,7 +95,7 @@ def test_a_run_plays_motions_it_never_trained_on(solo8_motion, tiny_run, tmp_pat
     assert unseen.metrics["reference_forward_mps"] == evaluate_open_loop(store, "solo8", bound.motion_id, SHORT).metrics["reference_forward_mps"]
     both = tmp_path / "both"
     train(TrainRequest("solo8", [trot, bound.motion_id], tiny_task(), both, record=False), store)
-    with pytest.raises(XferError, match=r"trained one policy on 2 motions .*name the motion to play \(--motion ID"):
+    with pytest.raises(XferError, match=r"on robot solo8: name the motion to play \(--motion ID, a motion of solo8; the run trained on 2: "):
         evaluate_run(both, store, SHORT)
     runner = CliRunner()
     outcome = runner.invoke(app, ["eval", str(both), "--motion", bound.motion_id, "--store", str(store.root)])

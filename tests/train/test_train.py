@@ -55,7 +55,7 @@ def test_bad_requests_fail_before_training(solo8_motion, tmp_path):
     run = tmp_path / "solo"
     train(TrainRequest("solo8", [motion_id], TINY, run), store)
     (anymal,) = retarget_many(store, "anymal_c", "mask", [store.row(motion_id)["parent_id"]])
-    with pytest.raises(XferError, match="trained for robot 'solo8', not 'anymal_c'"):
+    with pytest.raises(XferError, match="trained for robot solo8, not anymal_c"):
         train(TrainRequest("anymal_c", [anymal.motion_id], TINY, tmp_path / "b", resume=run), store)
     broken = yaml.safe_load(task_path().read_text())
     broken["ppo"]["learning_rat"] = 1.0
