@@ -1,6 +1,6 @@
 """One cell of a suite as a plain, picklable job, and the function that runs cells in a worker process (local pool
-or Ray): train when the method is PPO (once for the cells that share a run: a generalist's), evaluate each under the
-protocol, write ``result.json`` into each cell's folder."""
+or Ray): train when the method is PPO (once for the cells that share a run: a generalist's, a robot left out's, or a
+policy over the robots'), evaluate each under the protocol, write ``result.json`` into each cell's folder."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from pathlib import Path
 from .. import __version__
 from ..errors import XferError
 from ..evaluate.result import CellRecord, EvalResult
-from .suite import SHARED_RUNS, Cell, LoadedSuite
+from .suite import ROBOT_SCOPES, SHARED_RUNS, Cell, LoadedSuite
 
 RESULT_FILE = "result.json"
 
@@ -28,7 +28,7 @@ class CellJob:
     robot: str
     motion: str
     motion_id: str
-    train_motion_ids: list[str]  # the references the policy trains on (empty for open loop)
+    train_motion_ids: list[str]  # the references of ``robot`` the policy trains on (empty for open loop, or when it never saw the robot)
     method: dict  # the suite's Method, dumped
     seed: int | None  # None for open loop
     budget: dict | None  # the run's Budget (the suite's, or a multiple: ``BUDGET_PER``), dumped; None for open loop
@@ -41,27 +41,36 @@ class CellJob:
     folder: str
     run_folder: str | None  # the training run (None for open loop); cells of one generalist share it
     threads: int
+    train_robots: dict[str, list[str]] | None = None  # a policy over several robots (``ROBOT_SCOPES``): robot -> its references
 
     def record(self) -> CellRecord:
         return CellRecord(suite=self.suite, key=self.key, robot=self.robot, motion=self.motion, method=self.method,
                           seed=self.seed, digest=self.digest)
 
 
-def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store: Path, out: Path, threads: int) -> CellJob:
+def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store: Path, out: Path, threads: int,
+             robot_references: dict[str, dict[str, str]] | None = None) -> CellJob:
     """The job of ``cell``; ``references`` maps each suite motion's label to its reference id for the cell's robot and
-    retargeting."""
+    retargeting, ``robot_references`` the same for each robot (what a policy over several robots needs)."""
     budget = cell.budget(loaded.suite)
+    train_robots = None
+    if cell.method.train_on in ROBOT_SCOPES:
+        labels = cell.training_motions(loaded.suite.motions)
+        train_robots = {robot: [(robot_references or {})[robot][label] for label in labels] for robot in cell.training_robots(loaded.suite.robots)}
     spec = {
         "suite": loaded.name, "key": cell.key, "robot": cell.robot, "motion": cell.motion, "motion_id": references[cell.motion],
-        "train_motion_ids": [references[label] for label in cell.training_motions(loaded.suite.motions)],
+        "train_motion_ids": (train_robots.get(cell.robot, []) if train_robots is not None
+                             else [references[label] for label in cell.training_motions(loaded.suite.motions)]),
         "method": cell.method.specification(), "seed": cell.seed,
         "budget": None if budget is None else budget.model_dump(),
         "task": loaded.task(cell.method).model_dump(exclude_defaults=True), "protocol": loaded.suite.protocol_keys,
         "engines": loaded.suite.engines, "toolkit_version": __version__,
     }
-    digest = hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:16]
+    trained = {} if train_robots is None else {"train_robots": train_robots}  # only then: every other cell keeps its digest
+    digest = hashlib.sha256(json.dumps(spec | trained, sort_keys=True).encode()).hexdigest()[:16]
     run_folder = None if cell.method.policy == "open-loop" else str(out / "cells" / cell.run_key / "run")
-    return CellJob(**spec, digest=digest, store=str(store), folder=str(out / "cells" / cell.key), run_folder=run_folder, threads=threads)
+    return CellJob(**spec, digest=digest, store=str(store), folder=str(out / "cells" / cell.key), run_folder=run_folder, threads=threads,
+                   train_robots=train_robots)
 
 
 def training_groups(jobs: list[CellJob]) -> list[list[CellJob]]:
@@ -109,7 +118,8 @@ def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
         task, budget_s = with_budget(task, budget["iterations"], budget["minutes"], budget["envs"])
         task = task.model_copy(update={"pca": task.pca.model_copy(update={"enabled": method["pca"]})})
         shutil.rmtree(run, ignore_errors=True)  # an interrupted run starts again from scratch
-        train(TrainRequest(first.robot, first.train_motion_ids, task, run, seed=first.seed, budget_s=budget_s), store)
+        (robot, motion_ids), *more = (first.train_robots or {first.robot: first.train_motion_ids}).items()
+        train(TrainRequest(robot, motion_ids, task, run, seed=first.seed, budget_s=budget_s, more_robots=dict(more)), store)
     nominal = protocol.model_copy(update={"sweep": {}})  # other engines: the nominal rollouts (the sweep is MuJoCo's)
     results = []
     for job in jobs:
@@ -130,7 +140,8 @@ def _evaluate(job: CellJob, store, protocol, task, run: Path | None, engine: str
     engine = engine or DEFAULT_ENGINE
     if run is None:
         return evaluate_open_loop(store, job.robot, job.motion_id, protocol, task, engine=engine)
-    return evaluate_run(run, store, protocol, motion_id=job.motion_id, engine=engine, against_open_loop=engine == DEFAULT_ENGINE)
+    return evaluate_run(run, store, protocol, motion_id=job.motion_id, engine=engine, against_open_loop=engine == DEFAULT_ENGINE,
+                        robot=job.robot if job.train_robots else None)
 
 
 def method_of_run(run_dir: Path) -> str | None:
@@ -147,7 +158,8 @@ def motion_cells(folder: Path) -> tuple[list[tuple[str, Path]], list[str], str |
     found = []
     for cell in sorted(path.parent for path in folder.glob(f"*/{RESULT_FILE}")):
         result = stored_result(cell)
-        run = next((run for run in (cell / "run", cell.parent.parent / SHARED_RUNS / cell.name / "run") if run.is_dir()), None)
+        shared = (cell.parent.parent / SHARED_RUNS / cell.name / "run", cell.parent.parent.parent / SHARED_RUNS / cell.name / "run")
+        run = next((run for run in (cell / "run", *shared) if run.is_dir()), None)
         if result is not None and result.cell is not None and run is not None:
             found.append((result.cell.method["name"], run, result.motion_id))
     if not found:

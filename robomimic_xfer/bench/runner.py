@@ -65,8 +65,11 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
     threads = max(1, cpus // workers)
     store = MotionStore(out / "store")
     references = prepare_references(loaded, store)
-    jobs = [cell_job(loaded, cell, {label: references[(cell.robot, cell.method.retarget, label)] for label in loaded.suite.motions},
-                     store.root, out, threads)
+    def of(robot: str, retarget: str) -> dict[str, str]:
+        return {label: references[(robot, retarget, label)] for label in loaded.suite.motions}
+
+    jobs = [cell_job(loaded, cell, of(cell.robot, cell.method.retarget), store.root, out, threads,
+                     {robot: of(robot, cell.method.retarget) for robot in cell.training_robots(loaded.suite.robots)})
             for cell in cells(loaded.suite)]
     results = {job.key: finished_result(job) for job in jobs}
     todo = [group for group in training_groups(jobs) if any(results[job.key] is None for job in group)]

@@ -22,12 +22,16 @@ TRAIN_ON = {  # what a trained method's policies learn from, per robot and seed
     "motion": "one policy per motion, trained on it (a specialist)",
     "suite": "one policy over every motion of the suite (a generalist), evaluated on each",
     "others": "one policy per motion over every other motion of the suite (leave one out: evaluated on the motion it never saw)",
+    "robots": "one policy over every motion of the suite on every robot of the method (one policy, many robots), evaluated on each",
+    "other_robots": "one policy per robot over every motion of the method's other robots (leave one robot out: evaluated on the robot it never saw, zero-shot)",
 }
+ROBOT_SCOPES = ("robots", "other_robots")  # the ``TRAIN_ON`` names whose one policy trains over several robots (the canonical layout)
 BUDGET_PER = {  # how much of the suite's budget a trained method's run gets
     "run": "the same budget as one specialist",
     "motion": "the budget of all the specialists of the motions it trains on (the suite's budget times their number)",
 }
-SHARED_RUNS = "_suite"  # cells/<robot>/_suite/<method>: the run a generalist's cells share (no motion slug starts with _)
+SHARED_RUNS = "_suite"  # cells/<robot>/_suite/<method>: the run a generalist's cells share; cells/_suite/<method>: a policy
+# over the robots (train_on: robots); no robot or motion slug starts with _
 FOLDER_NAME = re.compile(r"[A-Za-z0-9][^/\\]*")  # what a cell's folders are named after (slugged): never a path or empty
 
 
@@ -70,6 +74,8 @@ class Method(StrictModel):
             raise ValueError(f"train_on {self.train_on!r}: an open-loop method trains nothing")
         if self.policy == "open-loop" and self.budget_per != "run":
             raise ValueError(f"budget_per {self.budget_per!r}: an open-loop method trains nothing")
+        if self.train_on in ROBOT_SCOPES and self.pca:
+            raise ValueError(f"train_on {self.train_on!r}: the PCA motion reward is fitted to one robot's motions; a policy over several robots trains without it")
         return self
 
     def runs_on(self, robot: str) -> bool:
@@ -169,6 +175,14 @@ class Suite(StrictModel):
         lonely = [method.name for method in self.methods if method.train_on == "others" and len(self.motions) < 2]
         if lonely:
             raise ValueError(f"methods {lonely} train on the other motions (train_on: others): the suite needs two motions or more")
+        for method in self.methods:
+            if method.train_on in ROBOT_SCOPES:
+                robots = method.robots or self.robots
+                if len(robots) < 2:
+                    raise ValueError(f"method {method.name!r} trains over several robots (train_on: {method.train_on}): it needs two robots or more, not {robots}")
+                if self.engines:
+                    raise ValueError(f"method {method.name!r} trains over several robots (train_on: {method.train_on}), in the canonical observation "
+                                     f"layout, which {', '.join(self.engines)} cannot play; leave engines out of this suite")
         return self
 
 
@@ -201,6 +215,8 @@ class LoadedSuite:
         from ..sim.task import load_task, with_overrides
 
         task = with_overrides(load_task(self.task_path(method)), method.overrides, f"{self.path}: method {method.name!r}: overrides")
+        if method.train_on in ROBOT_SCOPES:  # one policy over several robots sees them in the canonical layout
+            task = task.model_copy(update={"observation": task.observation.model_copy(update={"layout": "canonical"})})
         if (self.suite.backend, self.suite.device) == (DEFAULT_BACKEND, None):
             return task
         return Simulation(self.suite.backend, self.suite.device).applied_to(task)
@@ -236,9 +252,13 @@ class Cell:
 
     @property
     def run_key(self) -> str:
-        """The folder (under ``cells/``) of the training run this cell evaluates: its own, or the one every cell of a
-        generalist (``train_on: suite``) shares."""
-        return f"{slug(self.robot)}/{SHARED_RUNS}/{self._method_seed}" if self.method.train_on == "suite" else self.key
+        """The folder (under ``cells/``) of the training run this cell evaluates: its own, the one every cell of a
+        robot's generalist (``train_on: suite``) or of a robot left out (``other_robots``) shares, or the one of a
+        policy over the robots (``robots``), shared by all its cells."""
+        scope = self.method.train_on
+        if scope == "robots":
+            return f"{SHARED_RUNS}/{self._method_seed}"
+        return f"{slug(self.robot)}/{SHARED_RUNS}/{self._method_seed}" if scope in ("suite", "other_robots") else self.key
 
     @property
     def _method_seed(self) -> str:
@@ -248,13 +268,28 @@ class Cell:
         """The training budget of this cell's run (``BUDGET_PER``); None for open loop, which trains nothing."""
         if self.method.policy == "open-loop":
             return None
-        return suite.budget.times(len(self.training_motions(suite.motions))) if self.method.budget_per == "motion" else suite.budget
+        if self.method.budget_per == "run":
+            return suite.budget
+        return suite.budget.times(len(self.training_motions(suite.motions)) * len(self.training_robots(suite.robots)))
 
     def training_motions(self, motions: list[str]) -> list[str]:
-        """The labels among the suite's ``motions`` this cell's policy trains on (none for open loop)."""
+        """The labels among the suite's ``motions`` this cell's policy trains on, on each of its training robots
+        (none for open loop)."""
         if self.method.policy == "open-loop":
             return []
-        return {"motion": [self.motion], "suite": list(motions), "others": [m for m in motions if m != self.motion]}[self.method.train_on]
+        if self.method.train_on in ("motion", "others"):
+            return [self.motion] if self.method.train_on == "motion" else [m for m in motions if m != self.motion]
+        return list(motions)
+
+    def training_robots(self, robots: list[str]) -> list[str]:
+        """The robots among the suite's ``robots`` this cell's policy trains on: the cell's own, or (``ROBOT_SCOPES``)
+        every robot of the method, or every other one (none for open loop)."""
+        if self.method.policy == "open-loop":
+            return []
+        if self.method.train_on not in ROBOT_SCOPES:
+            return [self.robot]
+        mine = [robot for robot in robots if self.method.runs_on(robot)]
+        return mine if self.method.train_on == "robots" else [robot for robot in mine if robot != self.robot]
 
 
 def slug(text: str) -> str:

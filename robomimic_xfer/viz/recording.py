@@ -54,24 +54,29 @@ def record_motion(store: MotionStore, motion_id: str, path: Path) -> Path:
 def record_run(store: MotionStore, run_dir: Path, path: Path, motion_id: str | None = None) -> Path:
     """A trained run: source, reference, the policy on the target (on ``motion_id``, default the run's motion), and
     the run's training curves."""
-    subject = run_subject(run_dir, motion_id=motion_id)
+    subject = run_subject(run_dir, motion_id=motion_id, robot=_robot_of(store, motion_id))
     return _record(path, store, subject.motion_id, subject.robot, [Lane(f"policy of {run_dir}", subject)])
 
 
 def record_comparison(store: MotionStore, runs: list[tuple[str, Path]], path: Path, motion_id: str | None = None) -> Path:
     """Several runs (name, run directory) of one robot and reference side by side, each in its own lane after the
     open-loop playback; ``motion_id`` plays them all on that motion (default: each run's own)."""
-    subjects = [run_subject(run_dir, motion_id=motion_id) for _, run_dir in runs]
+    subjects = [run_subject(run_dir, motion_id=motion_id, robot=_robot_of(store, motion_id)) for _, run_dir in runs]
     first = subjects[0]
     for subject in subjects[1:]:
-        if (subject.config["robot"], subject.motion_id) != (first.config["robot"], first.motion_id):
-            raise XferError(f"{subject.run_dir} trains {subject.config['robot']} on {subject.motion_id}, {first.run_dir} "
-                            f"{first.config['robot']} on {first.motion_id}: a comparison needs one robot and one reference")
+        if subject.motion_id != first.motion_id:  # a retargeted motion is one robot's, so one reference is one robot
+            raise XferError(f"{subject.run_dir} plays {subject.motion_id}, {first.run_dir} {first.motion_id}: "
+                            "a comparison needs one robot and one reference")
     lanes = [Lane("open loop")] + [Lane(name, subject) for (name, _), subject in zip(runs, subjects)]
     names = [lane.name for lane in lanes]
     if len(set(names)) < len(names):
         raise XferError(f"two lanes would have the same name ({', '.join(names)}): compare runs of different methods")
     return _record(path, store, first.motion_id, first.robot, lanes)
+
+
+def _robot_of(store: MotionStore, motion_id: str | None) -> str | None:
+    """The robot a retargeted ``motion_id`` is for, which the runs play it on (None: each run's own)."""
+    return None if motion_id is None else store.row(motion_id)["robot"]
 
 
 def _record(path: Path, store: MotionStore, motion_id: str, robot: str, lanes: list[Lane]) -> Path:

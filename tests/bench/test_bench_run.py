@@ -11,12 +11,14 @@ import time
 import pytest
 from typer.testing import CliRunner
 
-from robomimic_xfer.bench.cell import RESULT_FILE
+from robomimic_xfer.bench.cell import RESULT_FILE, motion_cells
 from robomimic_xfer.bench.leaderboard import check_tables
 from robomimic_xfer.bench.runner import BenchProgress, run_suite
 from robomimic_xfer.cli import app
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.evaluate.result import EvalResult
+from robomimic_xfer.store import MotionStore
+from robomimic_xfer.viz.recording import record_comparison
 from robomimic_xfer.yaml_config import ConfigError
 from tests.bench.conftest import write_suite
 
@@ -76,6 +78,29 @@ def test_generalist_and_leave_one_out_cells(tmp_path):
     progress, seen = counting_progress()
     run_suite(loaded, out, workers=1, progress=progress)
     assert seen["planned"] == (4, 2) and sorted(seen["finished"]) == sorted(cells[(m, "generalist")]["key"] for m in motions)
+
+
+def test_one_policy_over_the_robots_and_leaving_a_robot_out(tmp_path):
+    loaded = write_suite(tmp_path, robots=["solo8", "go1"], methods=[
+        {"name": "fleet", "retarget": "mask", "policy": "ppo", "train_on": "robots"},
+        {"name": "held out", "retarget": "mask", "policy": "ppo", "train_on": "other_robots"},
+    ])
+    out = tmp_path / "bench"
+    document = run_suite(loaded, out, workers=1)
+    cells = {(entry["robot"], entry["method"]): entry for entry in document["cells"]}
+    ids = {robot: cells[(robot, "fleet")]["motion_id"] for robot in ("solo8", "go1")}
+    fleet = out / "cells" / "_suite" / "fleet-seed0" / "run"
+    assert list(json.loads((fleet / "config.json").read_text())["robots"]) == ["solo8", "go1"]
+    for robot, other in (("solo8", "go1"), ("go1", "solo8")):  # one policy played on each robot; the one left out never saw it
+        assert cells[(robot, "fleet")]["training"]["motion_ids"] == [ids["solo8"], ids["go1"]]
+        assert EvalResult.read(out / "cells" / cells[(robot, "fleet")]["key"] / RESULT_FILE).run_dir == str(fleet)
+        held_out = EvalResult.read(out / "cells" / cells[(robot, "held out")]["key"] / RESULT_FILE)
+        assert held_out.robot == robot and held_out.motion_id == ids[robot] and held_out.training.motion_ids == [ids[other]]
+    assert check_tables(loaded) == [] and "one policy over every motion of the suite on every robot" in loaded.markdown_path.read_text()
+    runs, _, played = motion_cells(out / "cells" / "go1" / "trot-forward-slowly")  # `xfer view` of a motion folder
+    assert dict(runs) == {"fleet": fleet, "held out": out / "cells" / "go1" / "_suite" / "held-out-seed0" / "run"} and played == ids["go1"]
+    recording = record_comparison(MotionStore(out / "store"), runs, tmp_path / "compare.rrd", played)
+    assert recording.stat().st_size > 0
 
 
 def test_local_ray_end_to_end(tmp_path):

@@ -7,10 +7,12 @@ import re
 import pytest
 
 from robomimic_xfer.bench.cell import cell_job, training_groups
-from robomimic_xfer.bench.suite import BUDGET_PER, TRAIN_ON, cells, list_suites, load_suite
+from robomimic_xfer.bench.suite import BUDGET_PER, ROBOT_SCOPES, TRAIN_ON, cells, list_suites, load_suite, slug
 from robomimic_xfer.yaml_config import ConfigError
 
 from tests.bench.conftest import write_suite
+
+ONE_ROBOT_SCOPES = [scope for scope in TRAIN_ON if scope not in ROBOT_SCOPES]
 
 
 def test_shipped_suites_load_and_expand():
@@ -53,7 +55,7 @@ def test_digest_follows_the_content(tmp_path):
      r"methods.0: Value error, train_on 'suite': an open-loop method trains nothing"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "others"}]},
      r"train on the other motions \(train_on: others\): the suite needs two motions or more"),
-    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "all"}]}, r"methods.0.train_on: Input should be 'motion', 'suite' or 'others'"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "all"}]}, r"methods.0.train_on: Input should be 'motion', 'suite', 'others', 'robots' or 'other_robots'"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "open-loop", "budget_per": "motion"}]},
      r"methods.0: Value error, budget_per 'motion': an open-loop method trains nothing"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "budget_per": "cell"}]}, r"methods.0.budget_per: Input should be 'run' or 'motion'"),
@@ -71,6 +73,12 @@ def test_digest_follows_the_content(tmp_path):
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "robots": ["go1"]}]},
      r"tiny.yaml: .*methods.0.robots: \['go1'\] are not robots of the suite \(solo8\)"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "robots": []}]}, r"methods.0.robots: List should have at least 1 item"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "robots"}]},
+     r"method 'a' trains over several robots \(train_on: robots\): it needs two robots or more, not \['solo8'\]"),
+    ({"robots": ["solo8", "go1"], "methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "other_robots", "pca": True}]},
+     r"methods.0: Value error, train_on 'other_robots': the PCA motion reward is fitted to one robot's motions"),
+    ({"robots": ["solo8", "go1"], "engines": ["pybullet"], "methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "robots"}]},
+     r"in the canonical observation layout, which pybullet cannot play"),
 ])
 def test_bad_suites_are_named(tmp_path, changes, message):
     with pytest.raises(ConfigError, match=message):
@@ -103,7 +111,7 @@ def test_methods_name_their_task_and_overrides(tmp_path):
 def test_each_method_trains_on_its_motion_the_suite_or_the_others(tmp_path):
     motions = ["trot forward slowly", "trot backward slowly", "bound forward slowly"]
     loaded = write_suite(tmp_path, motions=motions, methods=[{"name": name, "retarget": "mask", "policy": "ppo", "train_on": name}
-                                                             for name in TRAIN_ON])
+                                                             for name in ONE_ROBOT_SCOPES])
     references = {label: f"id-{index}" for index, label in enumerate(motions)}
     jobs = {(cell.motion, cell.method.train_on): cell_job(loaded, cell, references, tmp_path / "store", tmp_path / "out", 1)
             for cell in cells(loaded.suite)}
@@ -122,13 +130,13 @@ def test_each_method_trains_on_its_motion_the_suite_or_the_others(tmp_path):
 def test_budget_per_motion_gives_a_run_the_budget_of_the_specialists_it_replaces(tmp_path):
     motions = ["trot forward slowly", "trot backward slowly", "bound forward slowly"]
     methods = [{"name": f"{scope} {per}", "retarget": "mask", "policy": "ppo", "train_on": scope, "budget_per": per}
-               for scope in TRAIN_ON for per in BUDGET_PER] + [{"name": "open loop", "retarget": "mask", "policy": "open-loop"}]
+               for scope in ONE_ROBOT_SCOPES for per in BUDGET_PER] + [{"name": "open loop", "retarget": "mask", "policy": "open-loop"}]
     loaded = write_suite(tmp_path, motions=motions, methods=methods, budget={"minutes": 6, "iterations": 10, "envs": 4})
     references = {label: f"id-{index}" for index, label in enumerate(motions)}
     jobs = {cell.method.name: cell_job(loaded, cell, references, tmp_path / "store", tmp_path / "out", 1)
             for cell in cells(loaded.suite) if cell.motion == motions[0]}
     runs = {"motion": 1, "suite": 3, "others": 2}  # the motions each scope trains on
-    for scope in TRAIN_ON:
+    for scope in ONE_ROBOT_SCOPES:
         assert jobs[f"{scope} run"].budget == {"minutes": 6, "iterations": 10, "envs": 4}
         assert jobs[f"{scope} motion"].budget == {"minutes": 6 * runs[scope], "iterations": 10 * runs[scope], "envs": 4}
     assert jobs["open loop"].budget is None
@@ -192,3 +200,33 @@ def test_a_method_runs_on_the_robots_it_names(tmp_path):
     first, second = (cell_job(suite, next(c for c in cells(suite.suite) if c.method.policy == "ppo"),
                               dict.fromkeys(motions, "id"), tmp_path, tmp_path, 1) for suite in (loaded, everywhere))
     assert first.digest == second.digest  # which robots a method runs on leaves its cells' specification alone
+
+
+def test_a_method_over_the_robots_shares_one_run_and_leaving_a_robot_out_one_run_per_robot(tmp_path):
+    robots, motions = ["solo8", "go1", "anymal_c"], ["trot forward slowly", "bound forward slowly"]
+    methods = [{"name": "fleet", "retarget": "mask", "policy": "ppo", "train_on": "robots", "budget_per": "motion"},
+               {"name": "held out", "retarget": "mask", "policy": "ppo", "train_on": "other_robots", "budget_per": "motion"},
+               {"name": "own", "retarget": "mask", "policy": "ppo"}]
+    loaded = write_suite(tmp_path, robots=robots, motions=motions, methods=methods, budget={"minutes": 1, "envs": 4})
+    references = {robot: {label: f"{robot}-{index}" for index, label in enumerate(motions)} for robot in robots}
+    jobs = {(cell.robot, cell.motion, cell.method.name): cell_job(loaded, cell, references[cell.robot], tmp_path / "store", tmp_path / "out", 1,
+                                                                  {robot: references[robot] for robot in cell.training_robots(robots)})
+            for cell in cells(loaded.suite)}
+    cells_dir = tmp_path / "out" / "cells"
+    for (robot, motion, method), job in jobs.items():
+        if method == "fleet":
+            assert job.train_robots == {other: list(references[other].values()) for other in robots}
+            assert job.train_motion_ids == list(references[robot].values()) and job.budget["minutes"] == 6  # 3 robots x 2 motions
+            assert job.run_folder == str(cells_dir / "_suite" / "fleet-seed0" / "run")
+            assert job.task["observation"]["layout"] == "canonical"
+        elif method == "held out":
+            assert job.train_robots == {other: list(references[other].values()) for other in robots if other != robot}
+            assert job.train_motion_ids == [] and job.budget["minutes"] == 4  # 2 other robots x 2 motions
+            assert job.run_folder == str(cells_dir / slug(robot) / "_suite" / "held-out-seed0" / "run")
+        else:
+            assert job.train_robots is None and "layout" not in job.task["observation"]
+    units = sorted(len(unit) for unit in training_groups(list(jobs.values())))
+    assert units == [1] * 6 + [2] * 3 + [6]  # each own cell alone, one unit per robot left out, the fleet's six together
+    alone = write_suite(tmp_path, robots=robots, motions=motions, methods=methods[2:], budget={"minutes": 1, "envs": 4})
+    own = next(cell for cell in cells(alone.suite))
+    assert cell_job(alone, own, references[own.robot], tmp_path / "store", tmp_path / "out", 1).digest == jobs[(own.robot, own.motion, "own")].digest
