@@ -10,7 +10,7 @@ from robomimic_xfer.sim.env import ImitationEnv
 from robomimic_xfer.sim.randomization import FACTORS, Randomization, Randomizer, nominal_factors
 from robomimic_xfer.sim.task import TaskConfig, load_task, with_overrides
 from robomimic_xfer.yaml_config import ConfigError
-from tests.sim.test_env import _cut, _reference, trot  # noqa: F401, F811  (the module fixture)
+from tests.sim.test_env import _cut, _reference
 
 TASK = load_task()
 ROBUST = load_task("robust")
