@@ -5,10 +5,13 @@ Each robot of ``--robots`` trains its own policy (the default task, its own join
 bundled sample's ``--motion`` (retargeted by ``--method``); one policy then trains over all of them for
 ``--minutes`` times their count (the same total budget; the canonical layout, copies split evenly), the same seed.
 Every policy is evaluated under the default protocol on each training robot against its open-loop playback; the
-fleet's policy also plays each ``--held-out`` robot zero-shot, against that robot's open loop. Not part of CI.
+fleet's policy also plays each ``--held-out`` robot zero-shot, against that robot's open loop. With ``--variants N``
+the fleet also trains N morphology variants of each robot (``morphology_randomization``: ``--segment-length``,
+``--mass``, ``--pd-gains`` ranges), within the same budget. Not part of CI.
 
 Usage: ``python benchmarks/fleet_training.py [--robots solo8,go1] [--held-out a1,anymal_c] [--motion "trot forward
-slowly"] [--minutes 2] [--method mask] [--seed 0] [--out runs/bench-fleet]``. Prints a Markdown table and writes
+slowly"] [--minutes 2] [--method mask] [--seed 0] [--variants 0] [--segment-length 0.85 1.15] [--mass 0.8 1.25]
+[--pd-gains 0.8 1.25] [--out runs/bench-fleet]``. Prints a Markdown table and writes
 ``<out>/benchmark.json``.
 """
 
@@ -39,6 +42,10 @@ def main() -> None:
     parser.add_argument("--minutes", type=float, default=2.0, help="each robot's own run; the fleet trains this times the robots")
     parser.add_argument("--method", default="mask")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--variants", type=int, default=0, help="morphology variants of each robot in the fleet")
+    parser.add_argument("--segment-length", type=float, nargs=2, default=[0.85, 1.15])
+    parser.add_argument("--mass", type=float, nargs=2, default=[0.8, 1.25])
+    parser.add_argument("--pd-gains", type=float, nargs=2, default=[0.8, 1.25])
     parser.add_argument("--out", type=Path, default=Path("runs/bench-fleet"))
     args = parser.parse_args()
     robots, held_out = args.robots.split(","), [robot for robot in args.held_out.split(",") if robot]
@@ -49,7 +56,9 @@ def main() -> None:
     own_task, own_budget = with_budget(load_task(), None, args.minutes)
     for robot in robots:
         train(TrainRequest(robot, [motions[robot]], own_task, args.out / robot, seed=args.seed, budget_s=own_budget, record=False), store)
-    fleet_task, fleet_budget = with_budget(with_overrides(load_task(), {"observation.layout": "canonical"}, "fleet"), None,
+    variation = {} if not args.variants else {"morphology_randomization": {"variants": args.variants, "segment_length": args.segment_length,
+                                                                            "mass": args.mass, "pd_gains": args.pd_gains}}
+    fleet_task, fleet_budget = with_budget(with_overrides(load_task(), {"observation.layout": "canonical", **variation}, "fleet"), None,
                                            args.minutes * len(robots))
     fleet = args.out / "fleet"
     train(TrainRequest(robots[0], [motions[robots[0]]], fleet_task, fleet, seed=args.seed, budget_s=fleet_budget, record=False,
@@ -70,7 +79,8 @@ def main() -> None:
     (args.out / "benchmark.json").write_text(json.dumps({"args": {k: str(v) for k, v in vars(args).items()}, "machine": platform.platform(),
                                                          "rows": rows}, indent=2) + "\n")
     print(f"robots {', '.join(robots)}: {args.minutes:g} min each alone, {args.minutes * len(robots):g} min the fleet; "
-          f"held out: {', '.join(held_out) or 'none'}; {args.motion!r} by {args.method}, seed {args.seed}")
+          f"held out: {', '.join(held_out) or 'none'}; {args.motion!r} by {args.method}, seed {args.seed}"
+          + (f"; the fleet with {args.variants} variants of each robot" if args.variants else ""))
     print("| robot | policy | policy steps | " + " | ".join(COLUMNS) + " |")
     print("|---" * (len(COLUMNS) + 3) + "|")
     for row in rows:

@@ -99,6 +99,16 @@ def retarget_motion(source: Motion, robot: str, method: str, own_knees: bool = F
     return motion
 
 
+def retargeted_like(store: MotionStore, motion_id: str, robot: str) -> Motion:
+    """The source of the retargeted ``motion_id`` retargeted to ``robot`` the way ``motion_id`` was (its method and
+    options), not stored: the references of robots that live only in one run (morphology variants)."""
+    row = store.row(motion_id)
+    if row["stage"] != "retargeted":
+        raise XferError(f"motion {row['motion_id']} is {row['stage']}; expected a retargeted motion")
+    params = json.loads(row["params"] or "{}")
+    return retarget_motion(processed_motion(store, row["parent_id"]), robot, params["method"], params.get("own_knees", False))
+
+
 def open_loop_summary(motion: Motion, robot: str) -> dict:
     """Play the reference open loop on its robot: falls, non-foot contacts, contact match, forward speed."""
     sim = load_sim_model(robot)

@@ -19,6 +19,7 @@ from ..yaml_config import (ConfigError, StrictModel, describe_validation_error, 
                            shipped_or_path, validate_yaml_content)
 from .backends import BACKENDS, DEFAULT_BACKEND
 from .joint_layout import DEFAULT_LAYOUT, LAYOUTS
+from .morphology_randomization import MorphologyRandomization
 from .motion_sampling import MOTION_SAMPLERS
 from .randomization import Randomization
 from .rewards import FOOT_CONTACT_KERNELS, JOINT_ERRORS
@@ -146,10 +147,21 @@ class TaskConfig(StrictModel):
     motion_sampling: MotionSampling = MotionSampling()  # which motion each episode plays, when training on several
     pca: PCAReward
     randomization: Randomization = Randomization()  # domain randomisation during training (off: the nominal model)
+    morphology_randomization: MorphologyRandomization = MorphologyRandomization()  # variants of each training robot (off: none)
     ppo: PPO
     threads: int = Field(gt=0, le=MAX_THREADS)
     backend: Literal[tuple(BACKENDS)] = DEFAULT_BACKEND  # type: ignore[valid-type]  # the simulation backend (``backends.py``)
     device: str | None = None  # its device: with warp, default the first CUDA GPU ("cpu": Warp's CPU device)
+
+    @model_validator(mode="after")
+    def _variants_need_the_canonical_layout(self) -> "TaskConfig":
+        if self.morphology_randomization.variants and self.observation.layout != "canonical":
+            raise ValueError(f"morphology_randomization.variants {self.morphology_randomization.variants}: one policy over a robot and "
+                             f"its variants needs observation.layout canonical, not {self.observation.layout!r}")
+        if self.morphology_randomization.variants and self.pca.enabled:
+            raise ValueError("morphology_randomization.variants: the PCA motion reward is fitted to one robot's motions; "
+                             "train a robot and its variants without it")
+        return self
 
 
 def shipped_tasks() -> list[str]:

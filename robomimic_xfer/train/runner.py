@@ -23,13 +23,17 @@ from .. import __version__
 from ..errors import XferError
 from ..evaluate.policies import policy_info
 from ..quiet_tensorflow import quiet_tensorflow
-from ..robots import load_sim_model
+from ..retarget.pipeline import retargeted_like
+from ..robots import load_robot_spec, load_sim_model
+from ..robots.mjcf import SimModel
+from ..robots.variants import Variant
 from ..run_dir import ResumePoint, RunDir, prepare_new_run, resume_point
 from ..sim.backends import check_backend
 from ..sim.env import ImitationEnv
 from ..sim.fleet import FleetEnv, split_copies
 from ..sim.library import MotionLibrary
-from ..sim.reference import load_reference, reference_pca
+from ..sim.morphology_randomization import robot_variants
+from ..sim.reference import load_reference, reference_from_motion, reference_pca, resampled
 from ..sim.task import TaskConfig
 from ..store import MotionStore
 from .export import export_policy, export_torchscript
@@ -123,6 +127,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     _check_fleet(request, names)
     rate = task.control.policy_hz
     libraries = [MotionLibrary.of([load_reference(store, robot, motion_id, rate) for motion_id in ids]) for robot, ids in request.robots]
+    variants = _variants(request, store, rate)
     run = RunDir(request.run_dir)
     resume, saved = _resume_point(request, names)
     init, weights = _init_point(request)
@@ -131,13 +136,15 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
     device = torch_device(task)
     torch.manual_seed(request.seed)
     torch.set_num_threads(task.threads)  # more threads than cores makes PPO's updates many times slower
-    fleet = _fleet(sims, libraries, task, request.seed, pca)
+    fleet = _fleet(sims + [sim for _, _, sim, _ in variants], libraries + [library for *_, library in variants], task, request.seed, pca)
     env = RslImitationEnv(fleet, cfg={"task": task.model_dump()}, device=device)
     try:
         config = {
             "robot": names[0], "robot_yaml": str(sims[0].morphology.spec.path), "motion_ids": request.all_motion_ids,
             "robots": {name: {"robot_yaml": str(sim.morphology.spec.path), "motion_ids": ids, "envs": member.num_envs}
                        for name, sim, (_, ids), member in zip(names, sims, request.robots, fleet.members)},
+            "variants": {variant.name: {"of": robot, "robot_yaml": str(variant.robot_yaml), "factors": variant.factors, "envs": member.num_envs}
+                         for (variant, robot, _, _), member in zip(variants, fleet.members[len(names):])},
             "seed": request.seed, "task": task.model_dump(), "toolkit_version": __version__,
             "machine": {"platform": platform.platform(), "processor": platform.machine(), "threads": task.threads},
             "observation_size": fleet.observations()[0].shape[1], "action_size": env.num_actions,
@@ -165,8 +172,9 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
 
 
 def _check_fleet(request: TrainRequest, names: list[str]) -> None:
-    """A run over several robots: distinct robots, the canonical layout, no PCA reward (it is fitted per robot)."""
-    if len(names) == 1:
+    """A run over several robots (or a robot and its variants): distinct robots, the canonical layout, no PCA
+    reward (it is fitted per robot)."""
+    if len(names) == 1 and not request.task.morphology_randomization.variants:
         return
     twice = sorted({name for name in names if names.count(name) > 1})
     if twice:
@@ -176,6 +184,20 @@ def _check_fleet(request: TrainRequest, names: list[str]) -> None:
                         f"not {request.task.observation.layout!r}")
     if request.task.pca.enabled:
         raise XferError("the PCA motion reward is fitted to one robot's motions; a run over several robots trains without it")
+
+
+def _variants(request: TrainRequest, store: MotionStore, rate: float) -> list[tuple[Variant, str, SimModel, MotionLibrary]]:
+    """(variant, the robot it varies, its model, its library) for every morphology variant of every training robot
+    (``morphology_randomization``), each motion retargeted to the variant as the robot's own was, at ``rate``."""
+    variation, out = request.task.morphology_randomization, []
+    for robot, ids in request.robots:
+        for variant in robot_variants(robot, variation, request.seed):
+            sim = load_sim_model(variant.robot_yaml)
+            joints = sim.morphology.canonical_joints
+            library = MotionLibrary.of([resampled(reference_from_motion(retargeted_like(store, motion_id, str(variant.robot_yaml)), joints), rate)
+                                        for motion_id in ids])
+            out.append((variant, load_robot_spec(robot).name, sim, library))
+    return out
 
 
 def _fleet(sims: list, libraries: list[MotionLibrary], task: TaskConfig, seed: int, pca) -> FleetEnv:

@@ -92,3 +92,19 @@ def test_the_cli_trains_several_robots_on_a_raw_motion_in_the_canonical_layout(f
         result = CliRunner().invoke(app, ["train", *args, "--run-dir", str(tmp_path / "refused"), *common])
         assert isinstance(result.exception, XferError) and re.search(expected, str(result.exception)), result.output
         assert not (tmp_path / "refused").exists()
+
+
+def test_a_robot_trains_beside_its_morphology_variants_and_plays_on_one(fleet_motions, tmp_path):
+    store, raw, solo8, _ = fleet_motions
+    task = with_overrides(CANONICAL, {"morphology_randomization.variants": 2, "morphology_randomization.segment_length": [0.9, 1.1]}, "test")
+    run = tmp_path / "run"
+    train(TrainRequest("solo8", [solo8], task, run, record=False), store)
+    config = RunDir(run).read_config()
+    variants = config["variants"]
+    assert list(variants) == ["solo8_v0", "solo8_v1"] and list(trained_robots(config)) == ["solo8"]
+    assert [config["robots"]["solo8"]["envs"], *(entry["envs"] for entry in variants.values())] == [2, 1, 1]
+    assert all(entry["of"] == "solo8" and 0.9 <= entry["factors"]["segment_length"] <= 1.1 for entry in variants.values())
+    assert {"robot_rmse_rad/solo8", "robot_rmse_rad/solo8_v0", "robot_rmse_rad/solo8_v1"} <= set(RunDir(run).metrics()[-1])
+    variant = variants["solo8_v1"]["robot_yaml"]
+    (motion,) = retarget_many(store, variant, "mask", [raw])
+    assert evaluate_run(run, store, ONE, motion_id=motion.motion_id, robot=variant).robot == "solo8_v1"
