@@ -37,6 +37,7 @@ from ..sim.reference import load_reference, reference_from_motion, reference_pca
 from ..sim.task import TaskConfig
 from ..store import MotionStore
 from .export import export_policy, export_torchscript
+from .normalization import pass_descriptor_through
 from .vec_env import RslImitationEnv
 
 
@@ -156,6 +157,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         if init is not None:
             _load_checkpoint(runner, init, weights, config, "--init-from", FINE_TUNED_PARTS)
         start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config, "--resume") + 1
+        pass_descriptor_through(runner, config["observation_size"], len(fleet.members[0].layout.descriptor))
         _prepare_run_dir(request, run, resume)
         run.write_config(config)
         if pca is not None:

@@ -79,3 +79,19 @@ def test_a_canonical_run_fine_tunes_a_robot_of_another_joint_count(canonical_run
                                          r"this task's robot go1: observation size 62, action size 12\)"):
         train(TrainRequest("go1", [go1.motion_id], tiny_task(), tuned, init_from=canonical_run, record=False), store)
     assert not tuned.exists()
+
+
+def test_the_descriptor_passes_the_observation_normaliser_as_it_is(canonical_run):
+    """One robot's descriptor is constant: a running std of 0 would blow another robot's up 100-fold (train/normalization.py)."""
+    import torch
+
+    from robomimic_xfer.robots.descriptor import DESCRIPTOR_SIZE
+
+    run = RunDir(canonical_run)
+    size = run.read_config()["observation_size"]
+    saved = torch.load(run.checkpoints()[-1][1], weights_only=True)
+    for part in ("actor_state_dict", "critic_state_dict"):
+        mean, std = (saved[part][f"obs_normalizer.{key}"][0] for key in ("_mean", "_std"))
+        descriptor = slice(size - DESCRIPTOR_SIZE, size)
+        assert torch.all(mean[descriptor] == 0) and torch.allclose(std[descriptor], torch.full((DESCRIPTOR_SIZE,), 0.99))
+        assert not torch.allclose(std[: size - DESCRIPTOR_SIZE], torch.full((size - DESCRIPTOR_SIZE,), 0.99))  # the rest is learned
