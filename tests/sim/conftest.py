@@ -1,4 +1,4 @@
-"""The simulation tests' shared motion: the bundled sample's "trot forward slowly", processed, per test module."""
+"""The simulation tests' shared motions: motions of the bundled sample, processed, per test module."""
 
 from __future__ import annotations
 
@@ -9,9 +9,14 @@ from robomimic_xfer.retarget.pipeline import processed_motion
 from robomimic_xfer.store import MotionStore
 
 
-@pytest.fixture(scope="module")
-def trot(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("trot") / "store")
+def processed_sample_motion(tmp_path_factory, label: str):
+    """The bundled sample's motion labelled ``label``, processed, in a store of its own."""
+    store = MotionStore(tmp_path_factory.mktemp("sample") / "store")
     ingest(None, store)
     raw = store.catalog(stage="raw")
-    return processed_motion(store, raw[raw["label"] == "trot forward slowly"]["motion_id"].iloc[0])
+    return processed_motion(store, raw[raw["label"] == label]["motion_id"].iloc[0])
+
+
+@pytest.fixture(scope="module")
+def trot(tmp_path_factory):
+    return processed_sample_motion(tmp_path_factory, "trot forward slowly")

@@ -8,12 +8,10 @@ import numpy as np
 import pytest
 
 from robomimic_xfer.canonical import LEGS
-from robomimic_xfer.loaders.ingest import ingest
-from robomimic_xfer.retarget.pipeline import processed_motion
 from robomimic_xfer.retarget.playback import play_open_loop
 from robomimic_xfer.robots import load_sim_model
 from robomimic_xfer.sim.batch import BatchSim
-from robomimic_xfer.store import MotionStore
+from tests.sim.conftest import processed_sample_motion
 
 
 def mj_step_replay(sim, joint_pos, joint_vel, fps, hold_s):
@@ -38,10 +36,7 @@ def mj_step_replay(sim, joint_pos, joint_vel, fps, hold_s):
 
 @pytest.fixture(scope="module")
 def bound(tmp_path_factory):
-    store = MotionStore(tmp_path_factory.mktemp("batch") / "store")
-    ingest(None, store)
-    raw = store.catalog(stage="raw")
-    return processed_motion(store, raw[raw["label"] == "bound forward slowly"]["motion_id"].iloc[0])
+    return processed_sample_motion(tmp_path_factory, "bound forward slowly")
 
 
 @pytest.mark.parametrize("threads", [1, 2])
