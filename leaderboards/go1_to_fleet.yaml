@@ -1,10 +1,11 @@
-# The whole bundled SayTap library on every shipped robot, open loop. docs/leaderboards.md documents every key.
+# The whole bundled SayTap library on every shipped robot: open loop and a generalist per robot. docs/leaderboards.md documents every key.
 description: >
   Go1 to the fleet: every motion of the bundled SayTap library (the eight excerpts: trots, paces, a bound, trotting
   in place, a leg raise) on every shipped robot, retargeted by the paper's DoF mask and by our foot-trajectory IK and
-  played open loop. The baseline a trained row has to beat on each robot and motion; the trained rows of issue 31
-  (one generalist per robot, leave-one-out on Solo8) are added when the training budget per CPU-minute allows them
-  (the budget below is theirs: an open-loop cell trains nothing).
+  played open loop, against one PPO generalist per robot trained over all eight motions (mask references) and, on
+  Solo8, leave-one-out PPO (each motion played by a policy trained on the seven others). Every trained run gets one
+  specialist's budget (below) for all its motions: an eighth (a seventh) of what the specialists of its motions
+  would get in all (`budget_per: motion`), which would take about 7 hours on 2 cores.
 dataset: sample
 motions:
   - trot forward slowly
@@ -19,5 +20,7 @@ robots: [go1, a1, go2, laikago, b1, hyq, solo8, solo12, anymal, anymal_c]
 methods:
   - {name: open loop (mask), retarget: mask, policy: open-loop}
   - {name: open loop (ik), retarget: ik, policy: open-loop}
+  - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
+  - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others, robots: [solo8]}
 budget:
   minutes: 6
