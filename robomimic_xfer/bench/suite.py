@@ -29,6 +29,7 @@ ROBOT_SCOPES = ("robots", "other_robots")  # the ``TRAIN_ON`` names whose one po
 BUDGET_PER = {  # how much of the suite's budget a trained method's run gets
     "run": "the same budget as one specialist",
     "motion": "the budget of all the specialists of the motions it trains on (the suite's budget times their number)",
+    "robot": "the budget of one run per robot it trains on (the suite's budget times the robots)",
 }
 SHARED_RUNS = "_suite"  # cells/<robot>/_suite/<method>: the run a generalist's cells share; cells/_suite/<method>: a policy
 # over the robots (train_on: robots); no robot or motion slug starts with _
@@ -270,7 +271,8 @@ class Cell:
             return None
         if self.method.budget_per == "run":
             return suite.budget
-        return suite.budget.times(len(self.training_motions(suite.motions)) * len(self.training_robots(suite.robots)))
+        robots = len(self.training_robots(suite.robots))
+        return suite.budget.times(robots if self.method.budget_per == "robot" else len(self.training_motions(suite.motions)) * robots)
 
     def training_motions(self, motions: list[str]) -> list[str]:
         """The labels among the suite's ``motions`` this cell's policy trains on, on each of its training robots

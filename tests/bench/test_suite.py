@@ -206,7 +206,8 @@ def test_a_method_over_the_robots_shares_one_run_and_leaving_a_robot_out_one_run
     robots, motions = ["solo8", "go1", "anymal_c"], ["trot forward slowly", "bound forward slowly"]
     methods = [{"name": "fleet", "retarget": "mask", "policy": "ppo", "train_on": "robots", "budget_per": "motion"},
                {"name": "held out", "retarget": "mask", "policy": "ppo", "train_on": "other_robots", "budget_per": "motion"},
-               {"name": "own", "retarget": "mask", "policy": "ppo"}]
+               {"name": "own", "retarget": "mask", "policy": "ppo"},
+               {"name": "fleet per robot", "retarget": "mask", "policy": "ppo", "train_on": "robots", "budget_per": "robot"}]
     loaded = write_suite(tmp_path, robots=robots, motions=motions, methods=methods, budget={"minutes": 1, "envs": 4})
     references = {robot: {label: f"{robot}-{index}" for index, label in enumerate(motions)} for robot in robots}
     jobs = {(cell.robot, cell.motion, cell.method.name): cell_job(loaded, cell, references[cell.robot], tmp_path / "store", tmp_path / "out", 1,
@@ -223,10 +224,12 @@ def test_a_method_over_the_robots_shares_one_run_and_leaving_a_robot_out_one_run
             assert job.train_robots == {other: list(references[other].values()) for other in robots if other != robot}
             assert job.train_motion_ids == [] and job.budget["minutes"] == 4  # 2 other robots x 2 motions
             assert job.run_folder == str(cells_dir / slug(robot) / "_suite" / "held-out-seed0" / "run")
+        elif method == "fleet per robot":
+            assert job.budget["minutes"] == 3  # one run's budget for each of the 3 robots
         else:
             assert job.train_robots is None and "layout" not in job.task["observation"]
     units = sorted(len(unit) for unit in training_groups(list(jobs.values())))
-    assert units == [1] * 6 + [2] * 3 + [6]  # each own cell alone, one unit per robot left out, the fleet's six together
-    alone = write_suite(tmp_path, robots=robots, motions=motions, methods=methods[2:], budget={"minutes": 1, "envs": 4})
+    assert units == [1] * 6 + [2] * 3 + [6] * 2  # each own cell alone, one unit per robot left out, each fleet's six together
+    alone = write_suite(tmp_path, robots=robots, motions=motions, methods=methods[2:3], budget={"minutes": 1, "envs": 4})
     own = next(cell for cell in cells(alone.suite))
     assert cell_job(alone, own, references[own.robot], tmp_path / "store", tmp_path / "out", 1).digest == jobs[(own.robot, own.motion, "own")].digest
