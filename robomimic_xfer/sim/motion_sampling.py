@@ -3,7 +3,8 @@
 
 ``uniform`` draws every motion equally often; ``tracking_error`` draws a motion in proportion to its running mean
 joint RMSE (so the motions tracked worst get the most practice), with ``uniform_share`` of the draws kept uniform
-so that no motion is forgotten once it is tracked well.
+so that no motion is forgotten once it is tracked well. The same samplers split a run's copies between its robots
+(task key ``motion_sampling.robots``, ``sim/fleet.py``), on each robot's running error.
 """
 
 from __future__ import annotations
@@ -17,6 +18,14 @@ MOTION_SAMPLERS = {
 INITIAL_ERROR_RAD = 0.1  # the running error of a motion before it was tracked at all (every motion starts equal)
 
 
+def sampling_shares(kind: str, errors: np.ndarray, uniform_share: float) -> np.ndarray:
+    """Each of ``errors``' share of the draws under sampler ``kind`` (they sum to 1)."""
+    uniform = np.full(len(errors), 1.0 / len(errors))
+    if kind == "uniform":
+        return uniform
+    return uniform_share * uniform + (1.0 - uniform_share) * errors / errors.sum()
+
+
 class MotionSampler:
     def __init__(self, motions: int, kind: str, uniform_share: float, smoothing: float, rng: np.random.Generator):
         if kind not in MOTION_SAMPLERS:
@@ -26,10 +35,7 @@ class MotionSampler:
 
     @property
     def probabilities(self) -> np.ndarray:
-        uniform = np.full(len(self.errors), 1.0 / len(self.errors))
-        if self.kind == "uniform":
-            return uniform
-        return self.uniform_share * uniform + (1.0 - self.uniform_share) * self.errors / self.errors.sum()
+        return sampling_shares(self.kind, self.errors, self.uniform_share)
 
     def sample(self, count: int) -> np.ndarray:
         """``count`` motion indices drawn from ``probabilities``."""

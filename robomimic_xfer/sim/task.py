@@ -66,6 +66,8 @@ class MotionSampling(StrictModel):
     kind: Literal[tuple(MOTION_SAMPLERS)] = "tracking_error"  # type: ignore[valid-type]  # how each episode's motion is drawn
     uniform_share: float = Field(default=0.3, ge=0, le=1)  # tracking_error: this share of the draws stays uniform
     smoothing: float = Field(default=0.01, gt=0, le=1)  # tracking_error: weight of each policy step in a motion's running error
+    robots: Literal[tuple(MOTION_SAMPLERS)] = "uniform"  # type: ignore[valid-type]  # how a run over several robots splits its copies
+    resplit_iterations: int = Field(default=50, ge=1)  # robots tracking_error: PPO iterations between two splits
 
 
 class Rewards(StrictModel):

@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from .. import __version__
@@ -203,13 +204,18 @@ def _variants(request: TrainRequest, store: MotionStore, rate: float) -> list[tu
 
 
 def _fleet(sims: list, libraries: list[MotionLibrary], task: TaskConfig, seed: int, pca) -> FleetEnv:
-    """One ``ImitationEnv`` per robot, the task's copies split between them, robot k's draws seeded ``seed + k``;
+    """One ``ImitationEnv`` per robot, the task's copies split evenly between them, robot k's draws seeded
+    ``seed + k`` (made again after the copies' n-th split anew, by a seed of its own drawn from (seed, k, n));
     the members made so far are closed if one fails."""
+    def make_member(k: int, envs: int, split: int) -> ImitationEnv:
+        own_seed = seed + k if split == 0 else int(np.random.SeedSequence((seed, k, split)).generate_state(1)[0])
+        return ImitationEnv(sims[k], libraries[k], task, envs, own_seed, pca)
+
     members: list[ImitationEnv] = []
     try:
-        for k, (sim, library, envs) in enumerate(zip(sims, libraries, split_copies(task.ppo.envs, len(sims)))):
-            members.append(ImitationEnv(sim, library, task, envs, seed + k, pca))
-        return FleetEnv(members)
+        for k, envs in enumerate(split_copies(task.ppo.envs, len(sims))):
+            members.append(make_member(k, envs, 0))
+        return FleetEnv(members, remake=make_member)
     except BaseException:
         for member in members:
             member.batch.close()
@@ -241,6 +247,8 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
     try:
         for iteration in range(start_iteration, start_iteration + total):
             tick = time.perf_counter()
+            if iteration > start_iteration and iteration % task.motion_sampling.resplit_iterations == 0 and env.env.resplit():
+                observations = env.get_observations()
             env.env.widen_randomization(iteration * steps_per_iteration)
             with torch.inference_mode():
                 for _ in range(task.ppo.steps_per_env):

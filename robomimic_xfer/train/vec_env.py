@@ -44,7 +44,7 @@ class RslImitationEnv(VecEnv):
         return self.get_observations(), self._tensor(rewards), self._tensor(terminated | time_outs, torch.bool), extras
 
     def _log(self, infos: list[StepInfo], ended: np.ndarray) -> dict[str, float]:
-        """One step's statistics over every copy; with several robots, each robot's tracking too; with several
+        """One step's statistics over every copy; with several robots, each robot's copies and tracking too; with several
         motions of a robot, each motion's share of that robot's draws and its running joint RMSE."""
         def joined(field) -> np.ndarray:
             return np.concatenate([field(info) for info in infos])
@@ -61,6 +61,7 @@ class RslImitationEnv(VecEnv):
             log["episode/length_s"] = float(joined(lambda info: info.episode_steps)[ended].mean() / self.env.fps)
         for robot, member, info in zip(self.env.robots, self.env.members, infos):
             if len(infos) > 1:
+                log[f"copies/{robot}"] = float(member.num_envs)
                 log[f"robot_rmse_rad/{robot}"] = float(info.joint_error.mean())
                 log[f"robot_contact_match/{robot}"] = float(info.contact_match.mean())
             if member.library.motions > 1:

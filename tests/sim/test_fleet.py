@@ -1,5 +1,6 @@
 """One batch over several robots (``FleetEnv``): each robot's copies stacked in order, each member stepping on its
-own rows of the actions, and the refusals of members one policy cannot share."""
+own rows of the actions, the copies split anew by the robots' tracking errors, and the refusals of members one
+policy cannot share."""
 
 from __future__ import annotations
 
@@ -19,12 +20,17 @@ COPIES = {"solo8": 3, "go1": 2}
 
 
 def _members(trot, task) -> list[ImitationEnv]:
-    members = []
-    for seed, (robot, envs) in enumerate(COPIES.items()):
+    return [_maker(trot, task)(k, envs, 0) for k, envs in enumerate(COPIES.values())]
+
+
+def _maker(trot, task):
+    """Member k of ``COPIES`` with ``envs`` copies (the fleet's ``remake``)."""
+    def member(k: int, envs: int, split: int) -> ImitationEnv:
+        robot = list(COPIES)[k]
         sim = load_sim_model(robot)
         reference = reference_from_motion(retarget_motion(trot, robot, "mask"), sim.morphology.canonical_joints)
-        members.append(ImitationEnv(sim, reference, task, envs=envs, seed=seed))
-    return members
+        return ImitationEnv(sim, reference, task, envs=envs, seed=10 * split + k)
+    return member
 
 
 def _closing(members):
@@ -68,3 +74,39 @@ def test_copies_are_split_evenly_between_robots():
     assert split_copies(5, 2) == [3, 2] and split_copies(6, 3) == [2, 2, 2] and split_copies(1, 1) == [1]
     with pytest.raises(XferError, match=r"ppo.envs 2: a run over 3 robots needs at least one copy per robot"):
         split_copies(2, 3)
+
+
+def test_copies_are_split_by_shares_one_copy_each_at_least():
+    assert split_copies(10, 2, np.array([0.75, 0.25])) == [7, 3]
+    assert split_copies(7, 3, np.array([0.5, 0.5, 0.0])) == [3, 3, 1]
+    assert split_copies(4, 4, np.array([1.0, 0.0, 0.0, 0.0])) == [1, 1, 1, 1]
+    assert split_copies(32, 3, np.full(3, 1 / 3)) == split_copies(32, 3) == [11, 11, 10]
+
+
+def test_a_fleet_splits_its_copies_anew_by_each_robots_tracking_error(trot):
+    task = with_overrides(CANONICAL, {"motion_sampling.robots": "tracking_error", "motion_sampling.uniform_share": 0.0}, "test")
+    fleet = FleetEnv(_members(trot, task), remake=_maker(trot, task))
+    try:
+        fleet.members[0].sampler.errors[:] = 0.1  # Solo8 tracked 3 times as well as Go1
+        fleet.members[1].sampler.errors[:] = 0.3
+        assert fleet.resplit() and fleet.splits == 1
+        assert fleet.copies == {"solo8": 2, "go1": 3} and fleet.num_envs == 5 and list(fleet.bounds) == [0, 2, 5]
+        assert fleet.members[1].sampler.errors.tolist() == [0.3]  # the running errors carried over
+        assert fleet.observations()[0].shape[0] == 5 and fleet.step(np.zeros((5, 12)))[0].shape == (5,)
+        assert not fleet.resplit() and fleet.splits == 1  # the same errors: the same split, nothing remade
+    finally:
+        fleet.close()
+
+
+def test_a_fleet_keeps_its_split_under_uniform_and_needs_a_remake_to_split(trot):
+    uniform = FleetEnv(_members(trot, CANONICAL))
+    members = _members(trot, with_overrides(CANONICAL, {"motion_sampling.robots": "tracking_error"}, "test"))
+    try:
+        uniform.members[1].sampler.errors[:] = 0.5
+        assert not uniform.resplit() and uniform.copies == COPIES
+        members[1].sampler.errors[:] = 0.5
+        with pytest.raises(XferError, match="cannot split its copies anew"):
+            FleetEnv(members).resplit()
+    finally:
+        uniform.close()
+        _closing(members)

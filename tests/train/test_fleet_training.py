@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import re
 
+import numpy as np
 import pytest
 import torch
 from typer.testing import CliRunner
@@ -16,6 +17,7 @@ from robomimic_xfer.evaluate import evaluate_run, load_protocol
 from robomimic_xfer.evaluate.harness import run_subject
 from robomimic_xfer.retarget.pipeline import retarget_many
 from robomimic_xfer.run_dir import RunDir, trained_robots
+from robomimic_xfer.sim.fleet import FleetEnv
 from robomimic_xfer.sim.task import with_overrides
 from robomimic_xfer.train.runner import TrainRequest, train
 from tests.conftest import tiny_task
@@ -55,6 +57,18 @@ def test_a_run_over_two_robots_records_both_and_plays_on_each(fleet_run, fleet_m
     assert run_subject(fleet_run, motion_id=go1).robot.endswith("go1.yaml")  # the motion names its robot
     with pytest.raises(XferError, match=r"trained one policy on robots solo8, go1: name the robot to play it on \(--robot"):
         run_subject(fleet_run)
+
+
+def test_a_fleet_run_splits_its_copies_anew_by_the_robots_tracking_errors(fleet_motions, tmp_path, monkeypatch):
+    store, _, solo8, go1 = fleet_motions
+    monkeypatch.setattr(FleetEnv, "robot_errors", property(lambda fleet: np.array([0.05, 0.35])))  # Go1 tracked 7x worse
+    task = with_overrides(CANONICAL, {"motion_sampling.robots": "tracking_error", "motion_sampling.uniform_share": 0.0,
+                                      "motion_sampling.resplit_iterations": 1, "ppo.iterations": 3}, "test")
+    run = tmp_path / "run"
+    train(TrainRequest("solo8", [solo8], task, run, record=False, more_robots={"go1": [go1]}), store)
+    copies = [(line["copies/solo8"], line["copies/go1"]) for line in RunDir(run).metrics()]
+    assert copies == [(2, 2), (1, 3), (1, 3)]  # split evenly first, then by the errors, once
+    assert RunDir(run).metrics()[-1]["env_steps"] == 3 * 4 * 8
 
 
 def test_a_fleet_run_resumes_only_over_its_robots(fleet_run, fleet_motions, tmp_path):
