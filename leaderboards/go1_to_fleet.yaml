@@ -5,7 +5,9 @@ description: >
   played open loop, against one PPO generalist per robot trained over all eight motions (mask references) and, on
   Solo8, leave-one-out PPO (each motion played by a policy trained on the seven others). Every trained run gets one
   specialist's budget (below) for all its motions: an eighth (a seventh) of what the specialists of its motions
-  would get in all (`budget_per: motion`), which would take about 7 hours on 2 cores.
+  would get in all (`budget_per: motion`), which would take about 7 hours on 2 cores. On Go1, A1 and Go2 also one
+  policy over the three robots (the canonical layout, 32 copies a robot) on the three generalists' budget together,
+  and, for each of them, one trained on the other two and played on it zero-shot.
 dataset: sample
 motions:
   - trot forward slowly
@@ -22,5 +24,9 @@ methods:
   - {name: open loop (ik), retarget: ik, policy: open-loop}
   - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
   - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others, robots: [solo8]}
+  - {name: "PPO fleet of Go1, A1, Go2 (mask)", retarget: mask, policy: ppo, train_on: robots, budget_per: robot,
+     robots: [go1, a1, go2], overrides: {ppo.envs: 96}}
+  - {name: PPO zero-shot from the other two (mask), retarget: mask, policy: ppo, train_on: other_robots,
+     robots: [go1, a1, go2], overrides: {ppo.envs: 64}}
 budget:
   minutes: 6
