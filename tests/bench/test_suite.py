@@ -58,7 +58,7 @@ def test_digest_follows_the_content(tmp_path):
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "all"}]}, r"methods.0.train_on: Input should be 'motion', 'suite', 'others', 'robots' or 'other_robots'"),
     ({"methods": [{"name": "a", "retarget": "mask", "policy": "open-loop", "budget_per": "motion"}]},
      r"methods.0: Value error, budget_per 'motion': an open-loop method trains nothing"),
-    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "budget_per": "cell"}]}, r"methods.0.budget_per: Input should be 'run' or 'motion'"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "budget_per": "cell"}]}, r"methods.0.budget_per: Input should be 'run', 'motion' or 'robot'"),
 
     ({"protocol": "nope"}, r"tiny.yaml: protocol: .*no protocol 'nope'; shipped protocols: default, robustness"),
     ({"protocol": {"sweep": {"gravity": [1.0]}}}, r"tiny.yaml: protocol: .*unknown factor\(s\) gravity"),
