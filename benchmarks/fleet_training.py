@@ -98,9 +98,10 @@ def main() -> None:
     for row in rows:
         print(f"| {row['robot']} | {row['policy']} | {row['steps']:,} | "
               + " | ".join(format_metric(key, row["metrics"][key]) for key in COLUMNS) + " |")
-    for sampling, fleet in fleets.items() if len(robots) > 1 else ():
-        last = RunDir(fleet).metrics()[-1]
-        print(f"fleet ({sampling}), copies at the end: " + ", ".join(f"{robot} {last[f'copies/{robot}']:g}" for robot in robots))
+    if len(robots) > 1:  # a fleet of one robot logs no copies
+        for sampling, fleet in fleets.items():
+            last = RunDir(fleet).metrics()[-1]
+            print(f"fleet ({sampling}), copies at the end: " + ", ".join(f"{robot} {last[f'copies/{robot}']:g}" for robot in robots))
 
 
 if __name__ == "__main__":
