@@ -1,6 +1,7 @@
 """One cell of a suite as a plain, picklable job, and the function that runs cells in a worker process (local pool
 or Ray): train when the method is PPO (once for the cells that share a run: a generalist's, a robot left out's, or a
-policy over the robots'), evaluate each under the protocol, write ``result.json`` into each cell's folder."""
+policy over the robots'; from scratch, or from another cell's run when fine-tuning), evaluate each under the
+protocol, write ``result.json`` into each cell's folder."""
 
 from __future__ import annotations
 
@@ -42,6 +43,7 @@ class CellJob:
     run_folder: str | None  # the training run (None for open loop); cells of one generalist share it
     threads: int
     train_robots: dict[str, list[str]] | None = None  # a policy over several robots (``ROBOT_SCOPES``): robot -> its references
+    init_from: str | None = None  # fine-tuning (the method's ``init_from``): the training run this cell's run starts from
 
     def record(self) -> CellRecord:
         return CellRecord(suite=self.suite, key=self.key, robot=self.robot, motion=self.motion, method=self.method,
@@ -49,9 +51,10 @@ class CellJob:
 
 
 def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store: Path, out: Path, threads: int,
-             robot_references: dict[str, dict[str, str]] | None = None) -> CellJob:
+             robot_references: dict[str, dict[str, str]] | None = None, source: CellJob | None = None) -> CellJob:
     """The job of ``cell``; ``references`` maps each suite motion's label to its reference id for the cell's robot and
-    retargeting, ``robot_references`` the same for each robot (what a policy over several robots needs)."""
+    retargeting, ``robot_references`` the same for each robot (what a policy over several robots needs), ``source``
+    the job of the cell whose run it fine-tunes (``Cell.source``): its digest is part of this one's."""
     budget = cell.budget(loaded.suite)
     train_robots = None
     if cell.method.train_on in ROBOT_SCOPES:
@@ -67,10 +70,11 @@ def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store:
         "engines": loaded.suite.engines, "toolkit_version": __version__,
     }
     trained = {} if train_robots is None else {"train_robots": train_robots}  # only then: every other cell keeps its digest
-    digest = hashlib.sha256(json.dumps(spec | trained, sort_keys=True).encode()).hexdigest()[:16]
+    started = {} if source is None else {"init_from": source.digest}
+    digest = hashlib.sha256(json.dumps(spec | trained | started, sort_keys=True).encode()).hexdigest()[:16]
     run_folder = None if cell.method.policy == "open-loop" else str(out / "cells" / cell.run_key / "run")
     return CellJob(**spec, digest=digest, store=str(store), folder=str(out / "cells" / cell.key), run_folder=run_folder, threads=threads,
-                   train_robots=train_robots)
+                   train_robots=train_robots, init_from=None if source is None else source.run_folder)
 
 
 def training_groups(jobs: list[CellJob]) -> list[list[CellJob]]:
@@ -79,6 +83,21 @@ def training_groups(jobs: list[CellJob]) -> list[list[CellJob]]:
     for job in jobs:
         groups.setdefault(job.run_folder or job.key, []).append(job)
     return list(groups.values())
+
+
+def training_stages(groups: list[list[CellJob]]) -> list[list[list[CellJob]]]:
+    """``groups`` (in ``training_groups``' order, where a run's source comes first) in stages that run one after the
+    other: first the units trained from scratch, then those fine-tuning a run of the stage before, and so on."""
+    stage_of: dict[str, int] = {}
+    stages: list[list[list[CellJob]]] = []
+    for group in groups:
+        source = group[0].init_from
+        stage = 0 if source is None else stage_of[source] + 1
+        if group[0].run_folder is not None:
+            stage_of[group[0].run_folder] = stage
+        stages.extend([] for _ in range(stage + 1 - len(stages)))
+        stages[stage].append(group)
+    return stages
 
 
 def stored_result(folder: Path) -> EvalResult | None:
@@ -119,7 +138,8 @@ def run_cells(jobs: list[CellJob]) -> list[EvalResult]:
         task = task.model_copy(update={"pca": task.pca.model_copy(update={"enabled": method["pca"]})})
         shutil.rmtree(run, ignore_errors=True)  # an interrupted run starts again from scratch
         (robot, motion_ids), *more = (first.train_robots or {first.robot: first.train_motion_ids}).items()
-        train(TrainRequest(robot, motion_ids, task, run, seed=first.seed, budget_s=budget_s, more_robots=dict(more)), store)
+        init_from = None if first.init_from is None else Path(first.init_from)
+        train(TrainRequest(robot, motion_ids, task, run, seed=first.seed, init_from=init_from, budget_s=budget_s, more_robots=dict(more)), store)
     nominal = protocol.model_copy(update={"sweep": {}})  # other engines: the nominal rollouts (the sweep is MuJoCo's)
     results = []
     for job in jobs:

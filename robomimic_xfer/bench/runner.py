@@ -4,7 +4,8 @@ The bench folder (default ``runs/bench/<suite>``) holds the suite's own motion s
 per cell (``cells/<robot>/<motion>/<method>[-seed<k>]/``: ``result.json`` and, for trained methods, the run; a
 generalist's cells share one run, ``cells/<robot>/_suite/<method>[-seed<k>]/run``). A cell whose ``result.json``
 matches its current specification is done; any other cell runs again from scratch (with every cell sharing its
-run, so one generalist's results all come from one policy), so an interrupted bench resumes where it stopped.
+run, so one generalist's results all come from one policy), so an interrupted bench resumes where it stopped. Runs
+that fine-tune another cell's run (``init_from``) train after it, and again whenever it does.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from ..retarget.pipeline import retarget_many
 from ..store import MotionStore
 from ..yaml_config import ConfigError
 from ..evaluate.result import EvalResult
-from .cell import CellJob, cell_job, finished_result, training_groups
+from .cell import CellJob, cell_job, finished_result, training_groups, training_stages
 from .executors import executor_named
 from .leaderboard import leaderboard_document, write_tables
 from .suite import LoadedSuite, cells
@@ -68,13 +69,22 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
     def of(robot: str, retarget: str) -> dict[str, str]:
         return {label: references[(robot, retarget, label)] for label in loaded.suite.motions}
 
-    jobs = [cell_job(loaded, cell, of(cell.robot, cell.method.retarget), store.root, out, threads,
-                     {robot: of(robot, cell.method.retarget) for robot in cell.training_robots(loaded.suite.robots)})
-            for cell in cells(loaded.suite)]
+    by_key: dict[str, CellJob] = {}
+    for cell in cells(loaded.suite):  # a fine-tuned cell's source (an earlier method, same robot and motion) comes first
+        source = cell.source(loaded)
+        by_key[cell.key] = cell_job(loaded, cell, of(cell.robot, cell.method.retarget), store.root, out, threads,
+                                    {robot: of(robot, cell.method.retarget) for robot in cell.training_robots(loaded.suite.robots)},
+                                    None if source is None else by_key[source.key])
+    jobs = list(by_key.values())
     results = {job.key: finished_result(job) for job in jobs}
-    todo = [group for group in training_groups(jobs) if any(results[job.key] is None for job in group)]
-    progress.planned(len(jobs), len(jobs) - sum(len(group) for group in todo))
+    stages, retrained = [], set()
+    for stage in training_stages(training_groups(jobs)):  # a run fine-tuning one that trains again trains again too
+        todo = [group for group in stage if group[0].init_from in retrained or any(results[job.key] is None for job in group)]
+        retrained |= {group[0].run_folder for group in todo}
+        stages.append(todo)
+    progress.planned(len(jobs), len(jobs) - sum(len(group) for todo in stages for group in todo))
     errors: list[str] = []
+    failed_runs: set[str | None] = set()
 
     def finished(job: CellJob, result: EvalResult) -> None:
         results[job.key] = result
@@ -82,9 +92,15 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
 
     def failed(job: CellJob, exc: BaseException) -> None:
         errors.append(f"{job.key}: {exc}")
+        failed_runs.add(job.run_folder)
         progress.failed(job, exc)
 
-    executor_named(executor).run(todo, workers, threads, address, finished, failed)
+    for todo in stages:
+        runnable = [group for group in todo if group[0].init_from not in failed_runs]
+        for job in (job for group in todo if group[0].init_from in failed_runs for job in group):
+            failed(job, XferError(f"the run it fine-tunes, {job.init_from}, failed"))
+        if runnable:
+            executor_named(executor).run(runnable, workers, threads, address, finished, failed)
     if errors:
         raise XferError("cells failed (the others are kept; rerun to retry):\n" + "\n".join(errors))
     document = leaderboard_document(loaded, list(results.values()))

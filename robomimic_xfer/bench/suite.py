@@ -44,6 +44,23 @@ def folder_name(value: str) -> str:
     return value
 
 
+class Budget(StrictModel):
+    minutes: float | None = Field(default=None, gt=0)  # wall-clock training time per trained cell
+    iterations: int | None = Field(default=None, gt=0)  # PPO iterations per trained cell
+    envs: int | None = Field(default=None, gt=0)  # parallel robot copies (default: the task's)
+
+    @model_validator(mode="after")
+    def _bounded(self) -> "Budget":
+        if self.minutes is None and self.iterations is None:
+            raise ValueError("give minutes, iterations or both: training stops at whichever comes first")
+        return self
+
+    def times(self, runs: int) -> "Budget":
+        """``runs`` times this budget: minutes and iterations multiplied, the copies as they are."""
+        return self.model_copy(update={"minutes": self.minutes and self.minutes * runs,
+                                       "iterations": self.iterations and self.iterations * runs})
+
+
 class Method(StrictModel):
     name: str  # row label in the tables, and (slugged) the cells' folder name
     retarget: str  # how the Go1 reference becomes the target's: a name of RETARGET_METHODS
@@ -54,6 +71,8 @@ class Method(StrictModel):
     task: str | None = None  # this method's task: a shipped task's name or a YAML relative to the suite (default: the suite's)
     overrides: dict[str, Any] = {}  # task keys changed for this method, dotted: {terminations.joint_rmse_rad: null}
     robots: list[str] | None = Field(default=None, min_length=1)  # the suite's robots this method runs on (default: all)
+    init_from: str | None = None  # with ppo: fine-tune: the name of an earlier PPO method whose policy for the same cell each run starts from
+    budget: Budget | None = None  # with ppo: this method's budget instead of the suite's (``budget_per`` multiplies it)
 
     @field_validator("name")
     @classmethod
@@ -75,6 +94,11 @@ class Method(StrictModel):
             raise ValueError(f"train_on {self.train_on!r}: an open-loop method trains nothing")
         if self.policy == "open-loop" and self.budget_per != "run":
             raise ValueError(f"budget_per {self.budget_per!r}: an open-loop method trains nothing")
+        if self.policy == "open-loop" and (self.init_from is not None or self.budget is not None):
+            raise ValueError("init_from and budget: an open-loop method trains nothing")
+        if self.init_from is not None and self.train_on in ROBOT_SCOPES:
+            raise ValueError(f"init_from with train_on {self.train_on!r}: a fine-tuned run trains on the cell's robot "
+                             "(train_on: motion, suite or others), starting from a policy that may have trained over several")
         if self.train_on in ROBOT_SCOPES and self.pca:
             raise ValueError(f"train_on {self.train_on!r}: the PCA motion reward is fitted to one robot's motions; a policy over several robots trains without it")
         return self
@@ -85,26 +109,10 @@ class Method(StrictModel):
 
     def specification(self) -> dict:
         """The method as a cell's specification records it: every key that says how its cells are made, so not
-        ``robots`` (which cells there are), and not ``budget_per`` at its default (added after the first tables were
-        made, so it leaves their cells current)."""
-        return self.model_dump(exclude={"robots"} | ({"budget_per"} if self.budget_per == "run" else set()))
-
-
-class Budget(StrictModel):
-    minutes: float | None = Field(default=None, gt=0)  # wall-clock training time per trained cell
-    iterations: int | None = Field(default=None, gt=0)  # PPO iterations per trained cell
-    envs: int | None = Field(default=None, gt=0)  # parallel robot copies (default: the task's)
-
-    @model_validator(mode="after")
-    def _bounded(self) -> "Budget":
-        if self.minutes is None and self.iterations is None:
-            raise ValueError("give minutes, iterations or both: training stops at whichever comes first")
-        return self
-
-    def times(self, runs: int) -> "Budget":
-        """``runs`` times this budget: minutes and iterations multiplied, the copies as they are."""
-        return self.model_copy(update={"minutes": self.minutes and self.minutes * runs,
-                                       "iterations": self.iterations and self.iterations * runs})
+        ``robots`` (which cells there are), and not ``budget_per``, ``init_from`` or ``budget`` at their defaults
+        (added after the first tables were made, so they leave those cells current)."""
+        later = {"budget_per": "run", "init_from": None, "budget": None}
+        return self.model_dump(exclude={"robots"} | {key for key, default in later.items() if getattr(self, key) == default})
 
 
 class Suite(StrictModel):
@@ -176,6 +184,23 @@ class Suite(StrictModel):
         lonely = [method.name for method in self.methods if method.train_on == "others" and len(self.motions) < 2]
         if lonely:
             raise ValueError(f"methods {lonely} train on the other motions (train_on: others): the suite needs two motions or more")
+        names = [method.name for method in self.methods]
+        for index, method in enumerate(self.methods):
+            if method.init_from is None:
+                continue
+            if method.init_from not in names[:index]:
+                raise ValueError(f"methods.{index}.init_from: {method.init_from!r} is not a method listed before {method.name!r} "
+                                 f"(one of {', '.join(names[:index]) or 'none'})")
+            source = self.methods[names.index(method.init_from)]
+            if source.policy != "ppo":
+                raise ValueError(f"methods.{index}.init_from: {source.name!r} is open loop; a run can only start from a trained policy")
+            if method.train_on == "suite" and source.train_on in ("motion", "others"):
+                raise ValueError(f"methods.{index}.init_from: {source.name!r} has one policy per motion (train_on: {source.train_on}), "
+                                 f"{method.name!r} one run per robot (train_on: suite): it would not know which to start from")
+            missing = [robot for robot in method.robots or self.robots if not source.runs_on(robot)]
+            if missing:
+                raise ValueError(f"methods.{index}.init_from: {source.name!r} has no policy for {', '.join(missing)}; give "
+                                 f"{method.name!r} robots it runs on")
         for method in self.methods:
             if method.train_on in ROBOT_SCOPES:
                 robots = method.robots or self.robots
@@ -216,11 +241,21 @@ class LoadedSuite:
         from ..sim.task import load_task, with_overrides
 
         task = with_overrides(load_task(self.task_path(method)), method.overrides, f"{self.path}: method {method.name!r}: overrides")
-        if method.train_on in ROBOT_SCOPES:  # one policy over several robots sees them in the canonical layout
+        if method.train_on in ROBOT_SCOPES or self.fine_tunes_canonical(method):  # one policy over several robots sees them in the canonical layout
             task = task.model_copy(update={"observation": task.observation.model_copy(update={"layout": "canonical"})})
         if (self.suite.backend, self.suite.device) == (DEFAULT_BACKEND, None):
             return task
         return Simulation(self.suite.backend, self.suite.device).applied_to(task)
+
+    def source(self, method: Method) -> Method | None:
+        """The method whose policies ``method``'s runs start from (``init_from``), or None."""
+        return next((other for other in self.suite.methods if other.name == method.init_from), None)
+
+    def fine_tunes_canonical(self, method: Method) -> bool:
+        """Whether ``method`` fine-tunes (through any chain of ``init_from``) a policy over several robots, whose
+        networks see the canonical layout, so its own runs must too."""
+        source = self.source(method)
+        return source is not None and (source.train_on in ROBOT_SCOPES or self.fine_tunes_canonical(source))
 
     @property
     def markdown_path(self) -> Path:
@@ -269,10 +304,17 @@ class Cell:
         """The training budget of this cell's run (``BUDGET_PER``); None for open loop, which trains nothing."""
         if self.method.policy == "open-loop":
             return None
+        budget = self.method.budget or suite.budget
         if self.method.budget_per == "run":
-            return suite.budget
+            return budget
         robots = len(self.training_robots(suite.robots))
-        return suite.budget.times(robots if self.method.budget_per == "robot" else len(self.training_motions(suite.motions)) * robots)
+        return budget.times(robots if self.method.budget_per == "robot" else len(self.training_motions(suite.motions)) * robots)
+
+    def source(self, loaded: "LoadedSuite") -> "Cell | None":
+        """The cell whose policy this cell's run starts from (its method's ``init_from``: same robot, motion and
+        seed), or None for a run from scratch."""
+        source = loaded.source(self.method)
+        return None if source is None else Cell(self.robot, self.motion, source, self.seed)
 
     def training_motions(self, motions: list[str]) -> list[str]:
         """The labels among the suite's ``motions`` this cell's policy trains on, on each of its training robots
@@ -308,9 +350,13 @@ def load_suite(name_or_path: str | Path) -> LoadedSuite:
     loaded = LoadedSuite(path.stem, path, load_yaml_model(path, Suite))
     for method in loaded.suite.methods:
         try:
-            loaded.task(method)
+            task = loaded.task(method)
         except ConfigError as exc:
             raise ConfigError(f"{path}: method {method.name!r}: task: {exc}") from exc
+        source = loaded.source(method)
+        if source is not None and task.network != loaded.task(source).network:
+            raise ConfigError(f"{path}: method {method.name!r}: init_from {source.name!r}: its networks ({loaded.task(source).network}) "
+                              f"are not this method's task's ({task.network}); fine-tune with the same ppo network keys")
     return loaded
 
 

@@ -140,6 +140,9 @@ class PPO(StrictModel):
         return self
 
 
+NETWORK_KEYS = ("hidden_dims", "activation", "obs_normalization")  # the ``ppo`` keys that shape the actor and critic
+
+
 class TaskConfig(StrictModel):
     control: Control
     observation: Observation = Observation()
@@ -164,6 +167,12 @@ class TaskConfig(StrictModel):
             raise ValueError("morphology_randomization.variants: the PCA motion reward is fitted to one robot's motions; "
                              "train a robot and its variants without it")
         return self
+
+    @property
+    def network(self) -> dict:
+        """What shapes the actor and critic (``NETWORK_KEYS``): each checkpoint records it, a resume or fine-tuning
+        run must match it."""
+        return {key: getattr(self.ppo, key) for key in NETWORK_KEYS}
 
 
 def shipped_tasks() -> list[str]:

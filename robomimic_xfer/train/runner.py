@@ -69,14 +69,6 @@ class TrainRequest:
 
 
 UNBOUNDED_ITERATIONS = 10**9  # the iteration limit of a run bounded by wall time alone
-NETWORK_KEYS = ("hidden_dims", "activation", "obs_normalization")  # the ``ppo`` keys that shape the actor and critic
-
-
-def network_of(task: TaskConfig) -> dict:
-    """What shapes the actor and critic (``NETWORK_KEYS``): each checkpoint records it, a resume must match it."""
-    return {key: getattr(task.ppo, key) for key in NETWORK_KEYS}
-
-
 def with_budget(task: TaskConfig, iterations: int | None, minutes: float | None, envs: int | None = None) -> tuple[TaskConfig, float | None]:
     """The task with its PPO limits set, and the wall-time budget (s): ``minutes`` alone trains for that long,
     ``iterations`` alone for that many iterations, both stop at whichever comes first, neither keeps the task's."""
@@ -230,7 +222,7 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
            progress) -> None:
     """PPO iterations from ``start_iteration`` until the task's iterations or the wall-time budget run out."""
     task = request.task
-    infos = {"robot": robots[0], "robots": robots, "motion_ids": request.all_motion_ids, "network": network_of(task)}
+    infos = {"robot": robots[0], "robots": robots, "motion_ids": request.all_motion_ids, "network": task.network}
     started = last_save = time.perf_counter()
     total = task.ppo.iterations
     steps_per_iteration = task.ppo.steps_per_env * task.ppo.envs  # policy steps, all copies together
@@ -368,12 +360,12 @@ FINE_TUNED_PARTS = {"actor": True, "critic": True, "optimizer": False, "iteratio
 
 
 def _network_differences(point: ResumePoint, saved: dict, task: TaskConfig) -> list[str]:
-    """The ``NETWORK_KEYS`` where ``saved`` (``point``'s content) differs from ``task``, each naming both values."""
+    """The network keys (``TaskConfig.network``) where ``saved`` (``point``'s content) differs from ``task``, each naming both values."""
     infos = saved.get("infos") or {}
     # the network the checkpoint records; one written before checkpoints recorded it: its run's task
     network = infos.get("network") or (point.run.read_config()["task"].get("ppo", {}) if point.run is not None else {})
     return [f"ppo.{key}: the checkpoint's {network[key]!r}, this task's {value!r}"
-            for key, value in network_of(task).items() if key in network and network[key] != value]
+            for key, value in task.network.items() if key in network and network[key] != value]
 
 
 def _read_checkpoint(path: Path, option: str) -> dict:

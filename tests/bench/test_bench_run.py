@@ -7,6 +7,7 @@ import json
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -102,6 +103,46 @@ def test_one_policy_over_the_robots_and_leaving_a_robot_out(tmp_path):
     recording = record_comparison(MotionStore(out / "store"), runs, tmp_path / "compare.rrd", played)
     assert recording.stat().st_size > 0
 
+
+
+def test_fine_tuned_cells_start_from_their_source_run_and_follow_it(tmp_path):
+    loaded = write_suite(tmp_path, robots=["solo8", "go1"], methods=[
+        {"name": "held out", "retarget": "mask", "policy": "ppo", "train_on": "other_robots"},
+        {"name": "tuned", "retarget": "mask", "policy": "ppo", "init_from": "held out", "budget": {"iterations": 1, "envs": 4}},
+    ])
+    out = tmp_path / "bench"
+    document = run_suite(loaded, out, workers=2)
+    cells = {(entry["robot"], entry["method"]): entry for entry in document["cells"]}
+    for robot in ("solo8", "go1"):
+        tuned = out / "cells" / cells[(robot, "tuned")]["key"] / "run"
+        started = json.loads((tuned / "config.json").read_text())["initialized_from"]
+        assert Path(started).parent.parent == out / "cells" / robot / "_suite" / "held-out-seed0" / "run"  # its checkpoints/
+        assert cells[(robot, "tuned")]["training"]["iterations"] == 1 and cells[(robot, "held out")]["training"]["iterations"] == 2
+    assert "each run starts from the weights of `held out`'s policy" in loaded.markdown_path.read_text()
+    (out / "cells" / cells[("go1", "held out")]["key"] / RESULT_FILE).unlink()  # go1's source trains again, so its fine-tuning does
+    progress, seen = counting_progress()
+    run_suite(loaded, out, workers=1, progress=progress)
+    assert seen["planned"] == (4, 2) and sorted(seen["finished"]) == sorted(cells[("go1", method)]["key"] for method in ("held out", "tuned"))
+
+
+def test_a_failed_source_fails_the_runs_that_fine_tune_it(tmp_path, monkeypatch):
+    import robomimic_xfer.train.runner as training
+
+    loaded = write_suite(tmp_path, methods=[
+        {"name": "own", "retarget": "mask", "policy": "ppo"},
+        {"name": "tuned", "retarget": "mask", "policy": "ppo", "init_from": "own"},
+    ])
+
+    def broken(request, store):
+        raise XferError(f"no training for {request.run_dir}")
+
+    monkeypatch.setattr(training, "train", broken)
+    progress, seen = counting_progress()
+    failures = []
+    progress.failed = lambda job, exc: failures.append((job.method["name"], str(exc)))
+    with pytest.raises(XferError, match=r"tuned-seed0: the run it fine-tunes, \S*/own-seed0/run, failed"):
+        run_suite(loaded, tmp_path / "bench", workers=1, progress=progress)
+    assert [name for name, _ in failures] == ["own", "tuned"] and "no training for" in failures[0][1]
 
 def test_local_ray_end_to_end(tmp_path):
     pytest.importorskip("ray")

@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from robomimic_xfer.bench.cell import cell_job, training_groups
+from robomimic_xfer.bench.cell import cell_job, training_groups, training_stages
 from robomimic_xfer.bench.suite import BUDGET_PER, ROBOT_SCOPES, TRAIN_ON, cells, list_suites, load_suite, slug
 from robomimic_xfer.yaml_config import ConfigError
 
@@ -79,6 +79,25 @@ def test_digest_follows_the_content(tmp_path):
      r"methods.0: Value error, train_on 'other_robots': the PCA motion reward is fitted to one robot's motions"),
     ({"robots": ["solo8", "go1"], "engines": ["pybullet"], "methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "train_on": "robots"}]},
      r"in the canonical observation layout, which pybullet cannot play"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "init_from": "b"}, {"name": "b", "retarget": "mask", "policy": "ppo"}]},
+     r"methods.0.init_from: 'b' is not a method listed before 'a' \(one of none\)"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "init_from": "a"}]}, r"'a' is not a method listed before 'a'"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "open-loop"}, {"name": "b", "retarget": "mask", "policy": "ppo", "init_from": "a"}]},
+     r"methods.1.init_from: 'a' is open loop; a run can only start from a trained policy"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "open-loop", "budget": {"minutes": 1}}]},
+     r"methods.0: Value error, init_from and budget: an open-loop method trains nothing"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo"}, {"name": "b", "retarget": "mask", "policy": "ppo", "train_on": "suite", "init_from": "a"}]},
+     r"'a' has one policy per motion \(train_on: motion\), 'b' one run per robot \(train_on: suite\)"),
+    ({"robots": ["solo8", "go1"], "methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "robots": ["go1"]},
+                                             {"name": "b", "retarget": "mask", "policy": "ppo", "init_from": "a"}]},
+     r"methods.1.init_from: 'a' has no policy for solo8; give 'b' robots it runs on"),
+    ({"robots": ["solo8", "go1"], "methods": [{"name": "a", "retarget": "mask", "policy": "ppo"},
+                                             {"name": "b", "retarget": "mask", "policy": "ppo", "train_on": "robots", "init_from": "a"}]},
+     r"init_from with train_on 'robots': a fine-tuned run trains on the cell's robot"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo"},
+                  {"name": "b", "retarget": "mask", "policy": "ppo", "init_from": "a", "overrides": {"ppo.hidden_dims": [32]}}]},
+     r"method 'b': init_from 'a': its networks \(.*\[128, 128\].*\) are not this method's task's \(.*\[32\].*\)"),
+    ({"methods": [{"name": "a", "retarget": "mask", "policy": "ppo", "budget": {"envs": 4}}]}, r"methods.0.budget: .*give minutes, iterations or both"),
 ])
 def test_bad_suites_are_named(tmp_path, changes, message):
     with pytest.raises(ConfigError, match=message):
@@ -233,3 +252,42 @@ def test_a_method_over_the_robots_shares_one_run_and_leaving_a_robot_out_one_run
     alone = write_suite(tmp_path, robots=robots, motions=motions, methods=methods[2:3], budget={"minutes": 1, "envs": 4})
     own = next(cell for cell in cells(alone.suite))
     assert cell_job(alone, own, references[own.robot], tmp_path / "store", tmp_path / "out", 1).digest == jobs[(own.robot, own.motion, "own")].digest
+
+
+def test_a_fine_tuned_method_starts_each_run_from_its_source_cell(tmp_path):
+    robots, motions = ["solo8", "go1"], ["trot forward slowly", "bound forward slowly"]
+    methods = [{"name": "held out", "retarget": "mask", "policy": "ppo", "train_on": "other_robots"},
+               {"name": "tuned", "retarget": "mask", "policy": "ppo", "init_from": "held out", "budget": {"minutes": 0.5}},
+               {"name": "tuned again", "retarget": "mask", "policy": "ppo", "init_from": "tuned", "budget": {"iterations": 3}},
+               {"name": "own", "retarget": "mask", "policy": "ppo"}]
+    loaded = write_suite(tmp_path, robots=robots, motions=motions, methods=methods, budget={"minutes": 3, "envs": 4})
+    references = {robot: {label: f"{robot}-{index}" for index, label in enumerate(motions)} for robot in robots}
+    jobs = {}
+    for cell in cells(loaded.suite):
+        source = cell.source(loaded)
+        jobs[cell.key] = cell_job(loaded, cell, references[cell.robot], tmp_path / "store", tmp_path / "out", 1,
+                                  {robot: references[robot] for robot in cell.training_robots(robots)},
+                                  None if source is None else jobs[source.key])
+    by_method = {}
+    for job in jobs.values():
+        by_method.setdefault(job.method["name"], []).append(job)
+    for tuned in by_method["tuned"]:  # each motion's run starts from the policy that never saw the cell's robot
+        assert tuned.init_from == str(tmp_path / "out" / "cells" / slug(tuned.robot) / "_suite" / "held-out-seed0" / "run")
+        assert tuned.budget == {"minutes": 0.5, "iterations": None, "envs": None} and tuned.train_motion_ids == [tuned.motion_id]
+        assert tuned.task["observation"]["layout"] == "canonical"  # the networks it starts from see the canonical layout
+    assert {job.init_from for job in by_method["tuned again"]} == {job.run_folder for job in by_method["tuned"]}
+    assert all(job.init_from is None and "init_from" not in job.method and "budget" not in job.method for job in by_method["own"])
+    assert [job.task["observation"].get("layout") for job in by_method["tuned again"]] == ["canonical"] * 4
+    stages = training_stages(training_groups(list(jobs.values())))
+    assert [sorted({group[0].method["name"] for group in stage}) for stage in stages] == [["held out", "own"], ["tuned"], ["tuned again"]]
+    alone = write_suite(tmp_path, robots=robots, motions=motions, methods=methods[3:], budget={"minutes": 3, "envs": 4})
+    own = cells(alone.suite)[0]
+    assert cell_job(alone, own, references[own.robot], tmp_path / "store", tmp_path / "out", 1).digest == jobs[own.key].digest
+    retrained = write_suite(tmp_path, robots=robots, motions=motions, budget={"minutes": 3, "envs": 4},
+                            methods=[methods[0] | {"overrides": {"ppo.gamma": 0.9}}, *methods[1:]])
+    held_out = next(cell for cell in cells(retrained.suite) if cell.method.name == "held out")
+    tuned_cell = next(cell for cell in cells(retrained.suite) if cell.method.name == "tuned" and cell.key in jobs)
+    source = cell_job(retrained, held_out, references[held_out.robot], tmp_path / "store", tmp_path / "out", 1,
+                      {robot: references[robot] for robot in held_out.training_robots(robots)})
+    tuned = cell_job(retrained, tuned_cell, references[tuned_cell.robot], tmp_path / "store", tmp_path / "out", 1, source=source)
+    assert tuned.digest != jobs[tuned_cell.key].digest  # a changed source makes the runs that start from it stale
