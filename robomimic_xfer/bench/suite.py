@@ -237,11 +237,13 @@ class LoadedSuite:
         return task_path((self.path.parent / name).resolve() if relative else name)
 
     def task(self, method: Method):
-        """``method``'s task, overrides applied (a ``TaskConfig``)."""
+        """``method``'s task, overrides applied (a ``TaskConfig``), in the canonical layout when it trains over several
+        robots or fine-tunes a policy of that layout."""
         from ..sim.task import load_task, with_overrides
 
         task = with_overrides(load_task(self.task_path(method)), method.overrides, f"{self.path}: method {method.name!r}: overrides")
-        if method.train_on in ROBOT_SCOPES or self.fine_tunes_canonical(method):  # one policy over several robots sees them in the canonical layout
+        source = self.source(method)  # a fine-tuned run sees the layout of the policy it starts from
+        if method.train_on in ROBOT_SCOPES or (source is not None and self.task(source).observation.layout == "canonical"):
             task = task.model_copy(update={"observation": task.observation.model_copy(update={"layout": "canonical"})})
         if (self.suite.backend, self.suite.device) == (DEFAULT_BACKEND, None):
             return task
@@ -250,12 +252,6 @@ class LoadedSuite:
     def source(self, method: Method) -> Method | None:
         """The method whose policies ``method``'s runs start from (``init_from``), or None."""
         return next((other for other in self.suite.methods if other.name == method.init_from), None)
-
-    def fine_tunes_canonical(self, method: Method) -> bool:
-        """Whether ``method`` fine-tunes (through any chain of ``init_from``) a policy over several robots, whose
-        networks see the canonical layout, so its own runs must too."""
-        source = self.source(method)
-        return source is not None and (source.train_on in ROBOT_SCOPES or self.fine_tunes_canonical(source))
 
     @property
     def markdown_path(self) -> Path:

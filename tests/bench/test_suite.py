@@ -291,3 +291,13 @@ def test_a_fine_tuned_method_starts_each_run_from_its_source_cell(tmp_path):
                       {robot: references[robot] for robot in held_out.training_robots(robots)})
     tuned = cell_job(retrained, tuned_cell, references[tuned_cell.robot], tmp_path / "store", tmp_path / "out", 1, source=source)
     assert tuned.digest != jobs[tuned_cell.key].digest  # a changed source makes the runs that start from it stale
+
+
+def test_a_fine_tuned_method_takes_the_layout_of_the_policy_it_starts_from(tmp_path):
+    methods = [{"name": "canonical", "retarget": "mask", "policy": "ppo", "overrides": {"observation.layout": "canonical"}},
+               {"name": "own layout", "retarget": "mask", "policy": "ppo"},
+               {"name": "tuned canonical", "retarget": "mask", "policy": "ppo", "init_from": "canonical"},
+               {"name": "tuned own", "retarget": "mask", "policy": "ppo", "init_from": "own layout"}]
+    loaded = write_suite(tmp_path, methods=methods)
+    layouts = [loaded.task(method).observation.layout for method in loaded.suite.methods]
+    assert layouts == ["canonical", "robot", "canonical", "robot"]
