@@ -77,14 +77,15 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
                                     None if source is None else by_key[source.key])
     jobs = list(by_key.values())
     results = {job.key: finished_result(job) for job in jobs}
-    stages, retrained = [], set()
+    stages: list[list[list[CellJob]]] = []
+    retrained: set[str] = set()
     for stage in training_stages(training_groups(jobs)):  # a run fine-tuning one that trains again trains again too
         todo = [group for group in stage if group[0].init_from in retrained or any(results[job.key] is None for job in group)]
-        retrained |= {group[0].run_folder for group in todo}
+        retrained |= {group[0].run_folder for group in todo if group[0].run_folder is not None}
         stages.append(todo)
     progress.planned(len(jobs), len(jobs) - sum(len(group) for todo in stages for group in todo))
     errors: list[str] = []
-    failed_runs: set[str | None] = set()
+    failed_runs: set[str] = set()  # training runs that failed: the runs fine-tuning them cannot start
 
     def finished(job: CellJob, result: EvalResult) -> None:
         results[job.key] = result
@@ -92,7 +93,8 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
 
     def failed(job: CellJob, exc: BaseException) -> None:
         errors.append(f"{job.key}: {exc}")
-        failed_runs.add(job.run_folder)
+        if job.run_folder is not None:
+            failed_runs.add(job.run_folder)
         progress.failed(job, exc)
 
     for todo in stages:
