@@ -3,8 +3,9 @@
 The card reads the twelve joints FL, FR, RL, RR. Unitree's SDK orders its motors FR, FL, RR, RL, so a reader that
 took the SDK's order would swap left and right (``swapped``: the columns exchanged as they are); ``mirrored`` is the
 true mirror image (the columns exchanged and the abduction angles negated), the motion a left-right confusion of the
-robot itself would give. Each replay is the processing replay (``xfer process``'s gains and velocity targets), and
-is compared with the recorded base velocity and gyro as ``xfer process`` compares it (retarget/quality.py).
+robot itself would give. Each replay is the processing replay (``xfer process``'s gains and velocity targets, never
+assisted: the gyro is the evidence), and is compared with the recorded base velocity and gyro as ``xfer process``
+compares it (retarget/quality.py).
 Deterministic: one run gives the table of docs/datasets.md ("Leg order").
 
 Usage: ``python benchmarks/leg_order.py [--from DATASET]`` (default: the bundled sample)
@@ -47,7 +48,7 @@ def main() -> None:
         for motion_id in store.catalog(stage="raw")["motion_id"]:
             raw = store.load(motion_id)
             for order, motion in (("card", raw), ("swapped", reordered(raw, False)), ("mirrored", reordered(raw, True))):
-                q = process_motion(motion, sim).quality
+                q = process_motion(motion, sim, assist=False).quality  # the gyro is the evidence: no assist
                 print(f"| {raw.label} | {order} | {q['roll_rate_correlation']:+.2f} | {q['pitch_rate_correlation']:+.2f} | "
                       f"{q['yaw_rate_correlation']:+.2f} | {q['recorded_yaw_rate']:+.3f} / {q['simulated_yaw_rate']:+.3f} | "
                       f"{q['recorded_lateral_mps']:+.3f} / {q['simulated_lateral_mps']:+.3f}, {q['lateral_correlation']:+.2f} | "

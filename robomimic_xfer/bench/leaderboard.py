@@ -230,6 +230,10 @@ def _replay_note(replay: dict | None) -> str:
                  f"{replay['pitch_rate_correlation']:.2f}, {replay['yaw_rate_correlation']:.2f}.")
     elif "pitch_rate_correlation" in replay:  # a result written before roll and yaw were compared
         note += f" Pitch rate against the recorded gyro: correlation {replay['pitch_rate_correlation']:.2f}."
+    if replay.get("assisted"):
+        note += (f" The replay fell open loop and was assisted (a base torque damping its rates toward the recorded gyro, "
+                 f"RMS {replay['assist_torque_ratio']:.2f} of the robot's weight x standing height): its gyro correlations "
+                 f"are partly the assist's doing, its velocity and contacts the gait's.")
     if "scaled_forward_mps" in replay:
         note += f" Scaled by leg length to this robot, the recorded speed is {replay['scaled_forward_mps']:+.3f} m/s."
     mismatches = [flag for flag in replay.get("flags", []) if flag in MISMATCH_FLAGS]

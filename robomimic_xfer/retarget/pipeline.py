@@ -60,7 +60,8 @@ def processed_motion(store: MotionStore, motion_id: str) -> Motion:
 def source_replay(store: MotionStore, motion_id: str) -> dict | None:
     """The quality record of the open-loop source replay ``motion_id`` descends from (its processed ancestor, or
     itself when processed): recorded and simulated forward velocity, their correlation, the roll, pitch and yaw
-    rates' correlations with the recorded gyro, the mean yaw rates, flags; None for raw ones.
+    rates' correlations with the recorded gyro, the mean yaw rates, flags, and for a replay that fell open loop and
+    was assisted (retarget/process.py) ``assisted`` and its torque over weight x height; None for raw ones.
     With a recorded velocity it also gives ``scaled_forward_mps``, the recorded speed times the leg-length ratio
     of ``motion_id``'s robot to the source robot: the speed a transfer of the same gait should reach."""
     row = store.row(motion_id)
@@ -71,7 +72,7 @@ def source_replay(store: MotionStore, motion_id: str) -> dict | None:
         return None
     quality = json.loads(row["quality"])
     keys = ("recorded_forward_mps", "simulated_forward_mps", "forward_correlation", "roll_rate_correlation", "pitch_rate_correlation",
-            "yaw_rate_correlation", "recorded_yaw_rate", "simulated_yaw_rate")
+            "yaw_rate_correlation", "recorded_yaw_rate", "simulated_yaw_rate", "assisted", "assist_torque_ratio")
     replay = {"motion_id": row["motion_id"], **{key: quality[key] for key in keys if key in quality}, "flags": flags(quality)}
     if "recorded_forward_mps" in replay:
         ratio = leg_length(load_morphology(target_robot)) / leg_length(load_morphology(row["robot"]))

@@ -11,6 +11,13 @@ A trajectory cut from a gait mid-stride (feet in the air in its first pose: the 
 held: the robot falls over during the hold. Given the record's first state (``MovingStart``), such a replay starts
 from that state instead, without a hold (reference state initialisation): base orientation (its heading turned to
 the world's x), base and joint velocities as recorded, the lowest foot on the floor.
+
+A gait that cannot stand open loop (a pace: its support is one side's two feet, laterally unstable without
+feedback) falls during the replay. Given the record's gyro (``GyroAssist``), such a replay is assisted: once per
+frame a torque on the base damps its angular velocity toward the recorded one (the damping of each axis is the
+robot's composite rotational inertia about it over ``time_constant_s``), held through the frame. Nothing pushes
+the base along: its velocity is still the gait's own, what the replay is judged by. ``Playback.assist_torque``
+keeps each frame's torque, so a record says how much help its replay needed.
 """
 
 from __future__ import annotations
@@ -40,6 +47,7 @@ class Playback:
     nonfoot: np.ndarray  # (n,) bool: a non-foot part touched the floor during the frame
     standing_height: float
     start: str = "hold"  # how the replay started: HOLD, or MOVING (from the record's first state, the hold fell)
+    assist_torque: np.ndarray | None = None  # (n, 3) base frame, N m: the assisted replay's torque (None: open loop)
 
     @property
     def fell(self) -> bool:
@@ -60,19 +68,39 @@ class MovingStart:
     joint_vel: np.ndarray  # (dof,) canonical order, rad/s
 
 
+@dataclass(frozen=True)
+class GyroAssist:
+    """A record's gyro, which an assisted replay's base torque damps the simulated base's rates toward."""
+
+    rates: np.ndarray  # (frames, 3) base frame, rad/s: the recorded base angular velocity
+    time_constant_s: float  # s: the assist shrinks a rate error e-fold in this long (stable above half a frame period)
+
+    def damping(self, sim: SimModel, state: np.ndarray, batch: BatchSim) -> np.ndarray:
+        """(3,) N m s/rad: the composite rotational inertia of the whole robot about each base axis at ``state``
+        (the free joint's rotational entries of the joint-space inertia) over ``time_constant_s``."""
+        import mujoco
+
+        data = mujoco.MjData(sim.model)
+        mujoco.mj_setState(sim.model, data, state, batch.spec)
+        mujoco.mj_forward(sim.model, data)
+        inertia = np.empty((sim.model.nv, sim.model.nv))
+        mujoco.mj_fullM(sim.model, data, inertia)
+        return np.diag(inertia)[3:6] / self.time_constant_s
+
+
 def play_open_loop(sim: SimModel, joint_pos: np.ndarray, joint_vel: np.ndarray, fps: float, hold_s: float = 2.0,
-                   moving_start: MovingStart | None = None) -> Playback:
+                   moving_start: MovingStart | None = None, assist: GyroAssist | None = None) -> Playback:
     """Track ``joint_pos``/``joint_vel`` ((frames, dof), canonical order) with the robot's PD, open loop.
 
     One copy of the batched simulation (``sim/batch.py``) from the environment's settled start, its solver warm
     start carried from one control period to the next, so it steps exactly as one uninterrupted ``mj_step`` loop.
     Each physics step's floor contacts are those of the state it starts from (as ``mj_step`` finds them).
     With ``moving_start``, a hold that ends fallen (``robots/fall.py``) is replaced by that state (``Playback.start``
-    says which start the replay had).
+    says which start the replay had). With ``assist``, the base is assisted from the first frame on (the hold is not).
     """
     batch = BatchSim(sim, threads=1)
     try:
-        return _play(sim, batch, joint_pos, joint_vel, fps, hold_s, moving_start)
+        return _play(sim, batch, joint_pos, joint_vel, fps, hold_s, moving_start, assist)
     finally:
         batch.close()
 
@@ -108,7 +136,7 @@ def frame_substeps(frames: int, fps: float, timestep: float) -> np.ndarray:
 
 
 def _play(sim: SimModel, batch: BatchSim, joint_pos: np.ndarray, joint_vel: np.ndarray, fps: float, hold_s: float,
-          moving_start: MovingStart | None = None) -> Playback:
+          moving_start: MovingStart | None = None, assist: GyroAssist | None = None) -> Playback:
     import mujoco
 
     model = sim.model
@@ -130,11 +158,20 @@ def _play(sim: SimModel, batch: BatchSim, joint_pos: np.ndarray, joint_vel: np.n
         "contacts": np.zeros((frames, 4), dtype=bool),
         "nonfoot": np.zeros(frames, dtype=bool),
     }
+    if assist is not None:
+        if len(assist.rates) != frames:
+            raise ValueError(f"the assist has {len(assist.rates)} frames of gyro, the trajectory {frames}")
+        damping, applied = assist.damping(sim, state, batch), np.zeros((1, model.nv))
+        out["assist_torque"] = np.empty((frames, 3))
     rotation = np.empty(9)
     foot_bodies = [sim.foot_bodies[leg] for leg in LEGS]
     for frame, substeps in enumerate(schedule):
         ctrl = sim.pd_ctrl(joint_pos[frame], joint_vel[frame])[None]
-        trajectory = batch.step(state[None], ctrl, substeps, warmstart)[0]
+        if assist is None:
+            trajectory = batch.step(state[None], ctrl, substeps, warmstart)[0]
+        else:  # a free joint's rotational dofs (3:6) are the base's angular velocity and torque, in the base frame
+            applied[0, 3:6] = out["assist_torque"][frame] = damping * (assist.rates[frame] - state[batch.qvel][3:6])
+            trajectory = batch.step_with_applied_forces(state[None], ctrl, applied, substeps, warmstart)[0]
         warmstart = batch.final_warmstart()
         foot_steps = np.zeros(4)
         for start in (state, *trajectory[:-1]):

@@ -9,6 +9,15 @@ has (``completed_velocities``): joint velocities as central differences of its a
 own base pose, or, with no base pose either, the replay's; the provenance's ``derived`` says which. A record with a
 base pose whose first pose cannot be held (cut mid-stride: the robot falls during the hold) is replayed from its
 first state instead (retarget/playback.py, ``MovingStart``); the provenance's ``start`` says which start it had.
+
+A replay that falls (the forward pace of the SayTap library: a pace stands on one side's two feet) gives no base
+pose or contacts to trust. A record with a gyro is then replayed again, assisted: a base torque damps the simulated
+rates toward the recorded ones (retarget/playback.py, ``GyroAssist``), the weakest of ``ASSIST_TIME_CONSTANTS_S``
+that keeps the robot up (the strongest when none does; none shorter than half a frame). The provenance's ``assist``
+gives its time constant; the quality record the assisted replay's figures, with ``assisted``, the open-loop
+replay's flags (``open_loop_flags``) and the torque it took (``assist_torque_rms_nm``, and over the robot's weight
+times its standing height, ``assist_torque_ratio``). The gyro correlations of an assisted replay are partly its
+own doing: judge it by its forward velocity, its feet and the torque.
 """
 
 from __future__ import annotations
@@ -19,7 +28,7 @@ from ..canonical import LEGS, field_columns
 from ..motion import Motion, derive_motion
 from ..quaternion import quat_conjugate, quat_multiply, quat_rotate_inverse
 from ..robots.mjcf import SimModel
-from .playback import MovingStart, play_open_loop
+from .playback import GyroAssist, MovingStart, Playback, play_open_loop
 from .quality import flags, playback_summary, replay_agreement
 
 HOLD_S = 2.0
@@ -31,6 +40,11 @@ HOLD_S = 2.0
 # 0.064-0.112; no non-foot floor contact).
 VELOCITY_TARGET_SCALE = 0.5
 GAIN_SCALE = 1.5
+# The assisted replay's time constants, weakest first; those shorter than half a frame are skipped (the torque,
+# held for a frame, would overshoot and grow). Measured on the SayTap forward pace (docs/datasets.md): the Go1 falls
+# at 0.08 s and above and stands at 0.04 s (the base torque's RMS a sixth of its weight x standing height); at 0.02 s the 24 Hz
+# hopturn and the runningman clips of motion_imitation go unstable.
+ASSIST_TIME_CONSTANTS_S = (0.16, 0.08, 0.04)
 FROM_ANGLES, FROM_BASE_POSE, FROM_REPLAY = "central differences of the recorded angles", "the recorded base pose", "the replay"
 
 
@@ -82,9 +96,24 @@ def moving_start(recorded, joint_vel: np.ndarray) -> MovingStart | None:
     return MovingStart(first["base_quat"], first["base_lin_vel"], first["base_ang_vel"], joint_vel[0])
 
 
+def gyro_of(recorded) -> np.ndarray | None:
+    """(frames, 3) the base angular velocity a record has (recorded or from its base pose), else None."""
+    columns = field_columns("base_ang_vel")
+    return recorded[columns].to_numpy() if set(columns) <= set(recorded.columns) else None
+
+
+def assist_summary(sim: SimModel, playback: Playback) -> dict:
+    """The torque an assisted replay took: its RMS (N m) and that over the robot's weight times its standing height."""
+    rms = float(np.sqrt((playback.assist_torque ** 2).sum(axis=1).mean()))
+    weight = float(sim.model.body_mass.sum()) * 9.81 * sim.morphology.standing_base_height
+    return {"assisted": True, "assist_torque_rms_nm": rms, "assist_torque_ratio": rms / weight}
+
+
 def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_target_scale: float = VELOCITY_TARGET_SCALE,
-                   gain_scale: float = GAIN_SCALE) -> Motion:
-    """The processed motion of ``raw``, replayed on ``sim`` (the raw motion's robot) with its PD gains x ``gain_scale``."""
+                   gain_scale: float = GAIN_SCALE, assist: bool = True) -> Motion:
+    """The processed motion of ``raw``, replayed on ``sim`` (the raw motion's robot) with its PD gains x ``gain_scale``;
+    replayed again with the gyro assist when the open-loop replay falls and the record has a gyro (and ``assist``:
+    evidence drawn from the gyro, as the leg order's, needs the replay left alone)."""
     if raw.stage != "raw":
         raise ValueError(f"motion {raw.motion_id} is {raw.stage}, expected a raw motion")
     sim = sim.with_gain_scale(gain_scale)
@@ -93,9 +122,24 @@ def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_
     recorded = raw.frames.assign(**completed)
     joint_pos = recorded[field_columns("joint_pos", joints)].to_numpy()
     joint_vel = recorded[field_columns("joint_vel", joints)].to_numpy()
-    playback = play_open_loop(sim, joint_pos, velocity_target_scale * joint_vel, raw.fps, hold_s, moving_start(recorded, joint_vel))
-    quality = playback_summary(playback, raw.fps) | replay_agreement(recorded, playback, raw.fps)
-    quality["flags"] = flags(quality)
+    start, gyro = moving_start(recorded, joint_vel), gyro_of(recorded)
+
+    def replayed(with_assist: GyroAssist | None = None) -> tuple[Playback, dict]:
+        playback = play_open_loop(sim, joint_pos, velocity_target_scale * joint_vel, raw.fps, hold_s, start, with_assist)
+        quality = playback_summary(playback, raw.fps) | replay_agreement(recorded, playback, raw.fps)
+        if with_assist is not None:
+            quality |= assist_summary(sim, playback)
+        return playback, quality | {"flags": flags(quality)}
+
+    playback, quality = replayed()
+    assisted, open_loop_flags = None, quality["flags"]
+    if assist and playback.fell and gyro is not None:
+        for time_constant in [t for t in ASSIST_TIME_CONSTANTS_S if 2 * t * raw.fps >= 1]:
+            assisted = GyroAssist(gyro, time_constant)
+            playback, quality = replayed(assisted)
+            quality["open_loop_flags"] = open_loop_flags
+            if not playback.fell:
+                break
     data = {column: recorded[column].to_numpy() for column in recorded.columns if column not in ("frame", "time")}
     for field, simulated in (("base_lin_vel", playback.base_lin_vel), ("base_ang_vel", playback.base_ang_vel)):
         if field_columns(field)[0] not in data:  # neither recorded nor derivable: the replay's own
@@ -108,6 +152,8 @@ def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_
               "timestep_s": sim.model.opt.timestep, "start": playback.start}
     if derived:
         params["derived"] = derived  # field -> where its values came from, for the fields the record lacks
+    if assisted is not None:  # only then: a replay that stands keeps its id
+        params["assist"] = {"time_constant_s": assisted.time_constant_s}
     return derive_motion(
         raw,
         data=data,

@@ -8,10 +8,10 @@ from ..motion import Motion
 
 
 def process_table(motions: list[Motion]) -> Table:
-    table = Table(title="processed: open-loop replay on the source robot")
+    table = Table(title="processed: open-loop replay on the source robot (assisted by the gyro where it fell)")
     table.add_column("motion", no_wrap=True)
     for column in ("recorded fwd (m/s)", "simulated fwd (m/s)", "correlation", "roll / pitch / yaw-rate corr. (gyro)",
-                   "yaw rate rec. / sim. (rad/s)", "non-foot contact", "foot slide (m/s)", "flags"):
+                   "yaw rate rec. / sim. (rad/s)", "non-foot contact", "foot slide (m/s)", "assist (torque / weight x height)", "flags"):
         table.add_column(column)
     nan = float("nan")
     for motion in motions:
@@ -21,7 +21,9 @@ def process_table(motions: list[Motion]) -> Table:
             f"{q.get('forward_correlation', nan):.2f}",
             " / ".join(f"{q.get(f'{axis}_rate_correlation', nan):+.2f}" for axis in ("roll", "pitch", "yaw")),
             f"{q.get('recorded_yaw_rate', nan):+.3f} / {q.get('simulated_yaw_rate', nan):+.3f}",
-            f"{100 * q['nonfoot_contact_fraction']:.1f} %", f"{q['foot_slide_mps']:.3f}", ", ".join(q["flags"]) or "-",
+            f"{100 * q['nonfoot_contact_fraction']:.1f} %", f"{q['foot_slide_mps']:.3f}",
+            f"{q['assist_torque_ratio']:.2f} (open loop: {', '.join(q['open_loop_flags'])})" if q.get("assisted") else "-",
+            ", ".join(q["flags"]) or "-",
         )
     return table
 

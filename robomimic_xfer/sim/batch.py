@@ -44,13 +44,25 @@ class BatchSim:
         ``model_fields``: the same as arrays (what the warp backend steps; unused here)."""
         return self._rollout_step(states, ctrl, substeps, warmstart, models)
 
+    def step_with_applied_forces(self, states: np.ndarray, ctrl: np.ndarray, applied: np.ndarray, substeps: int,
+                                 warmstart: np.ndarray | None = None) -> np.ndarray:
+        """``step`` with generalised forces ``applied`` (envs, nv; MuJoCo's ``qfrc_applied``) held throughout, beside
+        the controls (envs, nu): a push from outside the robot, as the assisted replay's (retarget/playback.py)."""
+        import mujoco
+
+        return self._rollout_step(states, np.concatenate([ctrl, applied], axis=-1), substeps, warmstart,
+                                  spec=int(mujoco.mjtState.mjSTATE_CTRL) | int(mujoco.mjtState.mjSTATE_QFRC_APPLIED))
+
     def _rollout_step(self, states: np.ndarray, ctrl: np.ndarray, substeps: int, warmstart: np.ndarray | None = None,
-                      models: list | None = None) -> np.ndarray:
+                      models: list | None = None, spec: int | None = None) -> np.ndarray:
+        import mujoco
+
         if warmstart is None:
             warmstart = np.zeros((len(states), self.model.nv))
         controls = ctrl[:, None, :] if ctrl.ndim == 2 else ctrl
         out, _ = self._rollout.rollout(
-            self.model if models is None else models, self._datas, states, controls, nstep=substeps, initial_warmstart=warmstart
+            self.model if models is None else models, self._datas, states, controls, nstep=substeps, initial_warmstart=warmstart,
+            control_spec=int(mujoco.mjtState.mjSTATE_CTRL) if spec is None else spec,
         )
         return out
 

@@ -203,3 +203,12 @@ def test_robustness_and_other_engines_become_columns(tiny_suite):
     assert "Robustness (`robust.`)" in markdown and "friction 0.4" in markdown and "Sim-to-sim" in markdown
     plain = render_markdown(leaderboard_document(tiny_suite, typed(fake_results(tiny_suite, NONFOOT))))
     assert "robust." not in plain and "pybullet" not in plain
+
+
+def test_an_assisted_source_replay_is_named_in_the_motions_note():
+    from robomimic_xfer.bench.leaderboard import _replay_note
+
+    replay = {"simulated_forward_mps": 0.42, "recorded_forward_mps": 0.41, "forward_correlation": 0.68, "flags": []}
+    assert "assisted" not in _replay_note(replay)
+    note = _replay_note(replay | {"assisted": True, "assist_torque_ratio": 0.17})
+    assert "fell open loop and was assisted" in note and "RMS 0.17 of the robot's weight" in note

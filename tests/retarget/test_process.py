@@ -12,8 +12,8 @@ from robomimic_xfer.canonical import LEGS, MIRRORED_LEGS
 from robomimic_xfer.errors import XferError
 from robomimic_xfer.retarget.ik import leg_length
 from robomimic_xfer.retarget.pipeline import processed_motion, retarget_many, source_replay
-from robomimic_xfer.retarget.playback import Playback, frame_substeps, play_open_loop
-from robomimic_xfer.retarget.process import process_motion
+from robomimic_xfer.retarget.playback import GyroAssist, Playback, frame_substeps, play_open_loop
+from robomimic_xfer.retarget.process import ASSIST_TIME_CONSTANTS_S, process_motion
 from robomimic_xfer.retarget.quality import MIN_FORWARD_CORRELATION, MIN_PITCH_RATE_CORRELATION, flags, replay_agreement
 from robomimic_xfer.robots import load_morphology
 from robomimic_xfer.robots.mjcf import load_sim_model
@@ -40,6 +40,38 @@ def test_a_bound_is_judged_by_its_mean_speed_and_flagged_out_of_phase(processed_
 def test_every_replay_pitches_with_the_recorded_gyro(processed_store, label):
     """The gyro measures pitch rate directly: the bound's replay follows it as the trots' do (docs/retarget.md)."""
     assert by_label(processed_store, label).quality["pitch_rate_correlation"] > 0.6
+
+
+def test_a_replay_that_falls_is_assisted_by_the_gyro_and_then_paces_at_the_recorded_speed(processed_store):
+    """The forward pace falls open loop (a pace stands on one side's feet); damping the base's rates toward the
+    recorded gyro keeps it up, and its own legs then carry it at the recorded speed (open loop: +0.13 of +0.41 m/s)."""
+    motion = by_label(processed_store, "move forward slowly in pacing gait")
+    quality = motion.quality
+    assert "fell" in quality["open_loop_flags"] and quality["assisted"] and not quality["fell"] and quality["flags"] == []
+    assert quality["simulated_forward_mps"] == pytest.approx(quality["recorded_forward_mps"], abs=0.08)
+    assert 0 < quality["assist_torque_ratio"] < 0.25 and quality["nonfoot_contact_fraction"] == 0.0
+    assert motion.provenance.params["assist"] == {"time_constant_s": ASSIST_TIME_CONSTANTS_S[2]}  # 0.16 and 0.08 s fall
+
+
+@pytest.mark.parametrize("label", ["trot forward slowly", "bound forward slowly", "move backward fast in pacing gait"])
+def test_a_replay_that_stands_is_left_alone(processed_store, label):
+    motion = by_label(processed_store, label)
+    assert "assist" not in motion.provenance.params and "assisted" not in motion.quality
+
+
+def test_the_assist_turns_a_standing_robot_with_the_gyro():
+    """A Go1 standing still, its gyro reading a steady yaw rate: the assist's torque turns it, about that axis."""
+    sim, frames, fps = load_sim_model("go1"), 100, 50.0
+    pose = np.array([joint.standing for joint in sim.morphology.joints])
+    joint_pos, joint_vel = np.tile(pose, (frames, 1)), np.zeros((frames, sim.morphology.dof))
+    rates = np.tile([0.0, 0.0, 0.5], (frames, 1))
+    still = play_open_loop(sim, joint_pos, joint_vel, fps, hold_s=0.5)
+    turned = play_open_loop(sim, joint_pos, joint_vel, fps, hold_s=0.5, assist=GyroAssist(rates, 0.04))
+    assert still.assist_torque is None and abs(still.base_ang_vel[:, 2].mean()) < 0.01
+    assert turned.base_ang_vel[50:, 2].mean() > 0.05 and np.abs(turned.base_ang_vel[50:, :2]).mean() < 0.05
+    assert turned.assist_torque[0, 2] > 0 and np.abs(turned.assist_torque[:, 2]).mean() > 5 * np.abs(turned.assist_torque[:, :2]).mean()
+    with pytest.raises(ValueError, match="10 frames of gyro, the trajectory 100"):
+        play_open_loop(sim, joint_pos, joint_vel, fps, hold_s=0.5, assist=GyroAssist(rates[:10], 0.04))
 
 
 def constructed_playback(ang_vel: np.ndarray, lin_vel=(0.3, 0.0, 0.0)) -> Playback:
@@ -90,7 +122,7 @@ def test_the_cards_leg_order_rolls_with_the_recorded_gyro_and_its_mirror_against
     raw = processed_store.load(processed.provenance.parent_id)
     columns = {c: c[:-6] + MIRRORED_LEGS[c[-6:-4]] + c[-4:] for c in raw.frames.columns if c.startswith("joint_")}
     swapped = dataclasses.replace(raw, frames=raw.frames.rename(columns=columns)[list(raw.frames.columns)])
-    swapped_replay = process_motion(swapped, load_sim_model("go1")).quality
+    swapped_replay = process_motion(swapped, load_sim_model("go1"), assist=False).quality  # the gyro is the evidence
     assert processed.quality["roll_rate_correlation"] > 0.3 and "roll_mismatch" not in processed.quality["flags"]
     assert swapped_replay["roll_rate_correlation"] < -0.3 and "roll_mismatch" in swapped_replay["flags"]
 
@@ -239,3 +271,17 @@ def test_a_60_hz_record_plays_at_its_own_pace(monkeypatch):
     pose = np.tile([joint.standing for joint in sim.morphology.joints], (60, 1))
     playback = play_open_loop(sim, pose, np.zeros_like(pose), 60.0, hold_s=0.0)
     assert len(playback.base_pos) == 60 and sum(stepped) == 1000 and set(stepped) == {16, 17}
+
+
+def test_the_process_table_says_which_replay_was_assisted_and_why(processed_store):
+    from rich.console import Console
+
+    from robomimic_xfer.retarget.report import process_table
+
+    motions = [by_label(processed_store, label) for label in ("trot forward slowly", "move forward slowly in pacing gait")]
+    console = Console(width=400, record=True)
+    console.print(process_table(motions))
+    rows = {line.split("│")[1].strip(): line for line in console.export_text().splitlines() if "saytap-processed-" in line}
+    assisted = next(row for motion_id, row in rows.items() if "pacing" in motion_id)
+    trot = next(row for motion_id, row in rows.items() if "trot" in motion_id)
+    assert f"{motions[1].quality['assist_torque_ratio']:.2f} (open loop: fell, " in assisted and "open loop:" not in trot

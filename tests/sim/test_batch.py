@@ -83,3 +83,23 @@ def test_a_warm_start_not_carried_changes_the_steps(bound):
         assert not np.array_equal(carried, cold)
     finally:
         batch.close()
+
+
+def test_applied_forces_are_mj_steps_qfrc_applied():
+    """``step_with_applied_forces`` is ``mj_step`` with ``qfrc_applied`` set: a torque on the base, exactly."""
+    sim = load_sim_model("go1")
+    data = mujoco.MjData(sim.model)
+    sim.standing_state(data, height_margin=0.002)
+    applied = np.zeros(sim.model.nv)
+    applied[3:6] = (3.0, -2.0, 1.0)  # the free joint's rotational dofs: a torque in the base frame, N m
+    batch = BatchSim(sim, threads=1)
+    try:
+        start, ctrl = batch.state_of(data)[None], data.ctrl[None].copy()
+        pushed = batch.step_with_applied_forces(start, ctrl, applied[None], 50)[0, -1]
+        plain = batch.step(start, ctrl, 50)[0, -1]
+        data.qfrc_applied[:] = applied
+        for _ in range(50):
+            mujoco.mj_step(sim.model, data)
+        assert np.array_equal(pushed, batch.state_of(data)) and not np.array_equal(pushed, plain)
+    finally:
+        batch.close()
