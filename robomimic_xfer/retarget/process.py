@@ -105,8 +105,8 @@ def gyro_of(recorded) -> np.ndarray | None:
 def assist_summary(sim: SimModel, playback: Playback) -> dict:
     """The torque an assisted replay took: its RMS (N m) and that over the robot's weight times its standing height."""
     rms = float(np.sqrt((playback.assist_torque ** 2).sum(axis=1).mean()))
-    weight = float(sim.model.body_mass.sum()) * 9.81 * sim.morphology.standing_base_height
-    return {"assisted": True, "assist_torque_rms_nm": rms, "assist_torque_ratio": rms / weight}
+    weight_moment = float(sim.model.body_mass.sum()) * 9.81 * sim.morphology.standing_base_height  # N m
+    return {"assisted": True, "assist_torque_rms_nm": rms, "assist_torque_ratio": rms / weight_moment}
 
 
 def process_motion(raw: Motion, sim: SimModel, hold_s: float = HOLD_S, velocity_target_scale: float = VELOCITY_TARGET_SCALE,
