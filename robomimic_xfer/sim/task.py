@@ -121,6 +121,7 @@ class PPO(StrictModel):
     hidden_dims: list[Annotated[int, Field(gt=0, le=MAX_LAYER_WIDTH)]] = Field(min_length=1)
     activation: Literal[ACTIVATIONS]  # type: ignore[valid-type]
     init_std: float = Field(gt=0, le=10)
+    output_init_scale: float = Field(default=1.0, ge=0, le=1)  # the actor's last layer starts at this times rsl-rl's weights (bias 0 when < 1)
     obs_normalization: bool
     learning_rate: float = Field(gt=0, le=1)
     epochs: int = Field(gt=0)

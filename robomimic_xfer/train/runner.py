@@ -38,6 +38,7 @@ from ..sim.reference import load_reference, reference_from_motion, reference_pca
 from ..sim.task import TaskConfig
 from ..store import MotionStore
 from .export import export_policy, export_torchscript
+from .actor_init import scale_actor_output
 from .normalization import pass_descriptor_through
 from .vec_env import RslImitationEnv
 
@@ -147,6 +148,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         }
         with contextlib.redirect_stdout(io.StringIO()):  # rsl-rl prints the models
             runner = OnPolicyRunner(env, rsl_config(task), log_dir=None, device=device)
+        scale_actor_output(runner.alg.actor, task.ppo.output_init_scale)  # before any checkpoint replaces the weights
         if init is not None:
             _load_checkpoint(runner, init, weights, config, "--init-from", FINE_TUNED_PARTS)
         start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config, "--resume") + 1
