@@ -7,7 +7,7 @@ description: >
   specialist's budget (below) for all its motions: an eighth (a seventh) of what the specialists of its motions
   would get in all (`budget_per: motion`), which would take about 7 hours on 2 cores. On Go1, A1 and Go2 also one
   policy over the three robots (the canonical layout, 32 copies a robot) on the three generalists' budget together,
-  and, for each of them, one trained on the other two and played on it zero-shot, that policy fine-tuned on each
+  and, for each of them, one trained on the other two (on their two generalists' budget) and played on it zero-shot, that policy fine-tuned on each
   motion for a sixth of a specialist's budget (1 min, 32 copies), and a specialist per motion (6 min) to judge it by.
 dataset: sample
 motions:
@@ -27,7 +27,7 @@ methods:
   - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others, robots: [solo8]}
   - {name: "PPO fleet of Go1, A1, Go2 (mask)", retarget: mask, policy: ppo, train_on: robots, budget_per: robot,
      robots: [go1, a1, go2], overrides: {ppo.envs: 96}}
-  - {name: PPO zero-shot from the other two (mask), retarget: mask, policy: ppo, train_on: other_robots,
+  - {name: PPO zero-shot from the other two (mask), retarget: mask, policy: ppo, train_on: other_robots, budget_per: robot,
      robots: [go1, a1, go2], overrides: {ppo.envs: 64}}
   - {name: PPO zero-shot then fine-tuned (mask), retarget: mask, policy: ppo, init_from: PPO zero-shot from the other two (mask),
      budget: {minutes: 1}, robots: [go1, a1, go2]}

@@ -210,7 +210,7 @@ def train(
     seed: Annotated[int, typer.Option(help="Random seed.")] = 0,
     pca: Annotated[bool, typer.Option("--pca", help="Add the PCA motion reward.")] = False,
     resume: Annotated[Optional[Path], typer.Option(help="Run directory (its latest checkpoint) or checkpoint to continue from; the run goes on in its own folder unless --run-dir names a new one.", show_default=False)] = None,
-    init_from: Annotated[Optional[Path], typer.Option(help="Fine-tune: a new run that starts from this run directory's latest checkpoint (or this checkpoint), its actor and critic weights only (a fresh optimiser, iteration 0); any robot and motions whose observation and action sizes are the trained run's.", show_default=False)] = None,
+    init_from: Annotated[Optional[Path], typer.Option(help="Fine-tune: a new run that starts from this run directory's latest checkpoint (or this checkpoint), its actor and critic weights only (a fresh optimiser at the learning rate the run had come to, iteration 0); any robot and motions whose observation and action sizes are the trained run's.", show_default=False)] = None,
     run_dir: Annotated[Optional[Path], typer.Option(help="Where to write the run: a new or empty folder (default runs/<robot>-<motion>-<time>).", show_default=False)] = None,
     force: Annotated[bool, typer.Option("--force", help="If --run-dir has content, move it aside (to <folder>.old-<time>) instead of refusing.")] = False,
     checkpoint_minutes: Annotated[float, typer.Option(min=0.1, help="Also checkpoint whenever this many minutes passed since the last checkpoint.")] = 5.0,

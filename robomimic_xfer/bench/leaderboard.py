@@ -187,7 +187,7 @@ def _training_scope_notes(entries: list[dict]) -> list[str]:
     notes = [f"Rows `{method}`: {TRAIN_ON[entry.get('train_on', 'motion')]}, on {BUDGET_PER[entry.get('budget_per', 'run')]}."
              for method, entry in methods.items() if entry.get("train_on", "motion") != "motion"]
     notes += [f"Rows `{method}`: each run starts from the weights of `{entry['init_from']}`'s policy for the same robot, motion "
-              f"and seed (fine-tuned; a fresh optimiser){', for ' + _budget_text(entry['budget']) if entry.get('budget') else ''}."
+              f"and seed (fine-tuned; a fresh optimiser at the source's learning rate){', for ' + _budget_text(entry['budget']) if entry.get('budget') else ''}."
               for method, entry in methods.items() if entry.get("init_from")]
     notes += [f"Rows `{method}`: trained on {_budget_text(entry['budget'])}." for method, entry in methods.items()
               if entry.get("budget") and not entry.get("init_from")]

@@ -151,6 +151,7 @@ def train(request: TrainRequest, store: MotionStore, progress=None) -> Path:
         scale_actor_output(runner.alg.actor, task.ppo.output_init_scale)  # before any checkpoint replaces the weights
         if init is not None:
             _load_checkpoint(runner, init, weights, config, "--init-from", FINE_TUNED_PARTS)
+            _start_at_source_learning_rate(runner, weights)
         start_iteration = 0 if resume is None else _load_checkpoint(runner, resume, saved, config, "--resume") + 1
         pass_descriptor_through(runner, config["observation_size"], len(fleet.members[0].layout.descriptor))
         _prepare_run_dir(request, run, resume)
@@ -359,6 +360,17 @@ def _init_point(request: TrainRequest) -> tuple[ResumePoint | None, dict | None]
 
 
 FINE_TUNED_PARTS = {"actor": True, "critic": True, "optimizer": False, "iteration": False}  # what --init-from loads
+
+
+def _start_at_source_learning_rate(runner, saved: dict) -> None:
+    """A fine-tuning run's fresh optimiser starts at the learning rate the source run's adaptive schedule had
+    reached, not at ``ppo.learning_rate``: a trained policy's first update at the initial rate undoes much of its
+    training (docs/experiments_robots.md, "Fine-tuning at the source's learning rate"). The schedule adapts it from
+    there."""
+    rate = saved["optimizer_state_dict"]["param_groups"][0]["lr"]
+    runner.alg.learning_rate = rate
+    for group in runner.alg.optimizer.param_groups:
+        group["lr"] = rate
 
 
 def _network_differences(point: ResumePoint, saved: dict, task: TaskConfig) -> list[str]:

@@ -48,6 +48,22 @@ def test_init_from_starts_a_new_run_from_the_trained_weights_on_another_motion(t
     assert {float(state["step"]) for state in source["optimizer_state_dict"]["state"].values()} == {2 * steps_per_iteration}
 
 
+def test_init_from_starts_at_the_learning_rate_the_source_reached(tiny_run, solo8_motion, tmp_path):
+    """Not at ``ppo.learning_rate``: the source's adaptive rate, which one update (one epoch, one mini-batch) moves
+    by one step of 1.5 at most."""
+    store, motion_id = solo8_motion
+    path = RunDir(tiny_run).checkpoint_path(1)
+    saved = torch.load(path, weights_only=True)
+    reached = 3.3e-5
+    saved["optimizer_state_dict"]["param_groups"][0]["lr"] = reached
+    torch.save(saved, path)
+    one_step = TINY.model_copy(update={"ppo": TINY.ppo.model_copy(update={"iterations": 1, "epochs": 1, "mini_batches": 1})})
+    assert one_step.ppo.learning_rate > 20 * reached
+    train(TrainRequest("solo8", [motion_id], one_step, tmp_path / "tuned", init_from=tiny_run, record=False), store)
+    rate = _checkpoint(tmp_path / "tuned", 0)["optimizer_state_dict"]["param_groups"][0]["lr"]
+    assert reached / 1.5 - 1e-12 <= rate <= reached * 1.5 + 1e-12
+
+
 def test_init_from_another_robot_of_the_same_sizes(solo8_motion, tmp_path):
     store, _ = solo8_motion
     trot = _raw(store, "trot forward slowly")
