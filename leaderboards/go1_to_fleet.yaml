@@ -2,7 +2,8 @@
 description: >
   Go1 to the fleet: every motion of the bundled SayTap library (the eight excerpts: trots, paces, a bound, trotting
   in place, a leg raise) on every shipped robot, retargeted by the paper's DoF mask and by our foot-trajectory IK and
-  played open loop, against one PPO generalist per robot trained over all eight motions (mask references) and, on
+  played open loop, against one PPO generalist per robot trained over all eight motions (mask references; on HyQ,
+  ANYmal and ANYmal C, whose knees the Go1's angles put on the floor, also one on the IK references) and, on
   Solo8, leave-one-out PPO (each motion played by a policy trained on the seven others). Every trained run gets one
   specialist's budget (below) for all its motions: an eighth (a seventh) of what the specialists of its motions
   would get in all (`budget_per: motion`), which would take about 7 hours on 2 cores. On Go1, A1 and Go2 also one
@@ -24,6 +25,7 @@ methods:
   - {name: open loop (mask), retarget: mask, policy: open-loop}
   - {name: open loop (ik), retarget: ik, policy: open-loop}
   - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
+  - {name: PPO generalist (ik), retarget: ik, policy: ppo, train_on: suite, robots: [hyq, anymal, anymal_c]}
   - {name: PPO leave-one-out (mask), retarget: mask, policy: ppo, train_on: others, robots: [solo8]}
   - {name: "PPO fleet of Go1, A1, Go2 (mask)", retarget: mask, policy: ppo, train_on: robots, budget_per: robot,
      robots: [go1, a1, go2], overrides: {ppo.envs: 96}}

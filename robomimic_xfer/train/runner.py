@@ -365,8 +365,8 @@ FINE_TUNED_PARTS = {"actor": True, "critic": True, "optimizer": False, "iteratio
 def _start_at_source_learning_rate(runner, saved: dict) -> None:
     """A fine-tuning run's fresh optimiser starts at the learning rate the source run's adaptive schedule had
     reached, not at ``ppo.learning_rate``: a trained policy's first update at the initial rate undoes much of its
-    training (docs/experiments_robots.md, "Fine-tuning at the source's learning rate"). The schedule adapts it from
-    there."""
+    training (docs/experiments_robots.md, "Zero-shot on its two robots' budget, fine-tuning at the source's
+    learning rate"). The schedule adapts it from there."""
     rate = saved["optimizer_state_dict"]["param_groups"][0]["lr"]
     runner.alg.learning_rate = rate
     for group in runner.alg.optimizer.param_groups:
