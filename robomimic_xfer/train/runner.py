@@ -258,7 +258,8 @@ def _learn(request: TrainRequest, runner, env: RslImitationEnv, run: RunDir, rec
             line = {
                 "iteration": iteration, "collect_s": collected - tick, "learn_s": time.perf_counter() - collected,
                 "env_steps": (iteration + 1) * steps_per_iteration, "elapsed_s": time.perf_counter() - started,
-                **{f"loss/{k}": float(v) for k, v in losses.items()}, **env.take_stats(),
+                **{f"loss/{k}": float(v) for k, v in losses.items()}, "learning_rate": float(runner.alg.learning_rate),
+                **env.take_stats(),
                 **({"randomization/spread": env.env.randomization_spread} if task.randomization.curriculum_steps else {}),
             }
             if not all(math.isfinite(value) for key, value in line.items() if key.startswith("loss/")):

@@ -37,6 +37,7 @@ def test_two_iterations_checkpoint_resume_and_export(solo8_motion, tmp_path):
     assert [line["iteration"] for line in lines] == [0, 1]
     assert {"reward/orientation", "reward/foot_contact", "track/contact_match", "loss/surrogate"} <= set(lines[0])
     assert {"termination/nonfoot_contact", "termination/orientation", "termination/joints"} <= set(lines[0])
+    assert all(1e-5 <= line["learning_rate"] <= 1e-2 for line in lines)  # rsl-rl's adaptive schedule's bounds
     config = json.loads((run / "config.json").read_text())
     size = 22 + TINY.observation.reference_frames * (8 + 4)
     assert config["robot"] == "solo8" and config["observation_size"] == size and config["task"]["ppo"]["envs"] == 4
