@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from robomimic_xfer.bench.leaderboard import (
     SPEED_MARK, WORSE_MARK, check_tables, installed_versions, leaderboard_document, render_markdown, version_differences, write_tables,
 )
-from robomimic_xfer.bench.suite import BUDGET_PER, TRAIN_ON, cells
+from robomimic_xfer.bench.suite import BUDGET_PER, TRAIN_ON, cells, list_suites, load_suite
 from robomimic_xfer.cli import app
 from robomimic_xfer.evaluate.metrics import METRICS
 from robomimic_xfer.evaluate.result import EvalResult
@@ -111,6 +111,11 @@ def test_methods_trained_on_other_motions_are_explained(tmp_path):
 def test_missing_cells_are_refused(tiny_suite):
     with pytest.raises(ValueError, match="no result for cells solo8/trot-forward-slowly/ppo-mask-seed0"):
         leaderboard_document(tiny_suite, typed([r for r in fake_results(tiny_suite, NONFOOT) if r["cell"]["method"]["name"] != "PPO (mask)"]))
+
+
+@pytest.mark.parametrize("name", list_suites())
+def test_every_shipped_board_is_current_with_its_suite(name):
+    assert check_tables(load_suite(name)) == []
 
 
 def test_check_catches_a_stale_table_and_a_changed_suite(tmp_path):
