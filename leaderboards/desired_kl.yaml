@@ -1,5 +1,5 @@
 # The adaptive learning rate's trust region: the faithful task's KL target (`ppo.desired_kl` 0.01) against 0.03 and
-# 0.1 (docs/experiments.md, "The adaptive learning rate's KL target"). docs/leaderboards.md documents every key.
+# 0.1 (docs/experiments_ppo.md, "The adaptive learning rate's KL target"). docs/leaderboards.md documents every key.
 description: >
   How far each PPO update may move the policy: rsl-rl's adaptive schedule lowers the learning rate 1.5 times after
   every mini-batch whose KL divergence from the iteration's starting policy passes twice `ppo.desired_kl`, and

@@ -1,5 +1,5 @@
 # The exploration std's collapse: the faithful task without an entropy bonus (`ppo.entropy_coef` 0) against rsl-rl's
-# default bonus, 0.01 (docs/experiments.md, "An entropy bonus"). docs/leaderboards.md documents every key.
+# default bonus, 0.01 (docs/experiments_ppo.md, "An entropy bonus"). docs/leaderboards.md documents every key.
 description: >
   Whether the exploration noise should be kept up: the faithful task learns its action std with no entropy bonus,
   and in its generalist over the library the std falls from 0.25 to under 0.05 rad in 1500 iterations on Go1

@@ -1,5 +1,5 @@
 # A fresh policy's first corrections: rsl-rl's initial actor against ones whose last layer starts 10 and 100 times
-# smaller (`ppo.output_init_scale`; docs/experiments.md, "Where a fresh policy starts"). docs/leaderboards.md
+# smaller (`ppo.output_init_scale`; docs/experiments_ppo.md, "Where a fresh policy starts"). docs/leaderboards.md
 # documents every key.
 description: >
   Where a fresh residual policy starts: the default task's generalist over the eight motions of the bundled SayTap
