@@ -7,6 +7,7 @@ end in ``.tmp``, so pyarrow datasets and ``*.parquet`` globs never pick them up,
 from __future__ import annotations
 
 import os
+import shutil
 import uuid
 from contextlib import contextmanager
 from pathlib import Path
@@ -63,6 +64,21 @@ def write_text_atomic(text: str, path: Path) -> None:
     """Write ``text`` (UTF-8) to ``path``, atomically."""
     with atomic_open(path) as handle:
         handle.write(text.encode())
+
+
+def copy_folder_atomic(source: Path, target: Path) -> None:
+    """Copy the folder ``source`` to ``target`` (replacing whatever is there): into a temporary folder beside it
+    first, so that ``target`` is never a half-copied folder."""
+    with naming_the_file(target):
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+        try:
+            shutil.copytree(source, tmp)
+            shutil.rmtree(target, ignore_errors=True)
+            os.replace(tmp, target)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        _fsync_dir(target.parent)
 
 
 def _fsync_dir(directory: Path) -> None:

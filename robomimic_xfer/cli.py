@@ -418,9 +418,10 @@ def bench(
     with Progress(*columns, disable=not err.is_terminal, console=err) as bar:
         job = bar.add_task(f"bench {loaded.name}", total=None)
 
-        def planned(total: int, done: int) -> None:
+        def planned(total: int, done: int, borrowed: int) -> None:
             bar.update(job, total=total, completed=done)
-            err.print(f"{loaded.name}: {total} cells, {done} already done, running {total - done}", highlight=False)
+            copied = f" ({borrowed} copied from other suites' bench folders beside {folder})" if borrowed else ""
+            err.print(f"{loaded.name}: {total} cells, {done} already done{copied}, running {total - done}", highlight=False)
 
         def finished(cell, result) -> None:
             bar.advance(job)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
+from ..atomic import copy_folder_atomic
 from ..errors import XferError
 from ..evaluate.result import CellRecord, EvalResult
 from .suite import ROBOT_SCOPES, SHARED_RUNS, Cell, LoadedSuite
@@ -22,7 +23,8 @@ RESULT_FILE = "result.json"
 @dataclass(frozen=True)
 class CellJob:
     """Everything a worker needs to run one cell. The fields up to ``toolkit_version`` are its specification,
-    whose ``digest`` identifies what the result depends on; the rest say where and how it runs."""
+    whose ``digest`` identifies what the result depends on (all of it but the suite's name, so the same cell in two
+    suites has one digest: ``borrowed_results``); the rest say where and how it runs."""
 
     suite: str
     key: str
@@ -71,7 +73,8 @@ def cell_job(loaded: LoadedSuite, cell: Cell, references: dict[str, str], store:
     }
     trained = {} if train_robots is None else {"train_robots": train_robots}  # only then: every other cell keeps its digest
     started = {} if source is None else {"init_from": source.digest}
-    digest = hashlib.sha256(json.dumps(spec | trained | started, sort_keys=True).encode()).hexdigest()[:16]
+    content = {key: value for key, value in spec.items() if key != "suite"}
+    digest = hashlib.sha256(json.dumps(content | trained | started, sort_keys=True).encode()).hexdigest()[:16]
     run_folder = None if cell.method.policy == "open-loop" else str(out / "cells" / cell.run_key / "run")
     return CellJob(**spec, digest=digest, store=str(store), folder=str(out / "cells" / cell.key), run_folder=run_folder, threads=threads,
                    train_robots=train_robots, init_from=None if source is None else source.run_folder)
@@ -112,6 +115,28 @@ def finished_result(job: CellJob) -> EvalResult | None:
     """The stored result of ``job`` when it ran to the end with this same specification, else None."""
     result = stored_result(Path(job.folder))
     return result if result is not None and result.cell is not None and result.cell.digest == job.digest else None
+
+
+def borrowed_results(group: list[CellJob], out: Path) -> list[EvalResult] | None:
+    """The results of ``group`` (one cell, or the cells sharing one run) taken from another suite's bench folder
+    beside ``out`` (``runs/bench/<other suite>``) that ran every one of them to the end with the same specification,
+    with the run they share copied in: an ablation's baseline row is the same cell on every board that has it. Each
+    result is written to its cell's folder as this suite's. None when no other bench folder holds them all."""
+    others = sorted(path.parent for path in out.parent.glob("*/cells") if path.is_dir() and path.parent.resolve() != out.resolve())
+    for other in others:
+        found = [stored_result(other / Path(job.folder).relative_to(out)) for job in group]
+        if not all(result is not None and result.cell is not None and result.cell.digest == job.digest for result, job in zip(found, group)):
+            continue
+        run = None if group[0].run_folder is None else Path(group[0].run_folder)
+        if run is not None:
+            if not (other / run.relative_to(out)).is_dir():
+                continue
+            copy_folder_atomic(other / run.relative_to(out), run)
+        results = [result.model_copy(update={"cell": job.record(), "run_dir": job.run_folder}) for result, job in zip(found, group)]
+        for result, job in zip(results, group):
+            result.write(Path(job.folder) / RESULT_FILE)
+        return results
+    return None
 
 
 def run_cells(jobs: list[CellJob]) -> list[EvalResult]:

@@ -3,9 +3,11 @@
 The bench folder (default ``runs/bench/<suite>``) holds the suite's own motion store (``store/``) and one folder
 per cell (``cells/<robot>/<motion>/<method>[-seed<k>]/``: ``result.json`` and, for trained methods, the run; a
 generalist's cells share one run, ``cells/<robot>/_suite/<method>[-seed<k>]/run``). A cell whose ``result.json``
-matches its current specification is done; any other cell runs again from scratch (with every cell sharing its
-run, so one generalist's results all come from one policy), so an interrupted bench resumes where it stopped. Runs
-that fine-tune another cell's run (``init_from``) train after it, and again whenever it does.
+matches its current specification is done; so is a cell that another suite's bench folder beside it (a sibling of
+``runs/bench/<suite>``) has finished with the same specification, whose result and run are copied in (with every
+cell sharing its run). Any other cell runs again from scratch (with every cell sharing its run, so one generalist's
+results all come from one policy), so an interrupted bench resumes where it stopped. Runs that fine-tune another
+cell's run (``init_from``) train after it, and again whenever it does.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from ..retarget.pipeline import retarget_many
 from ..store import MotionStore
 from ..yaml_config import ConfigError
 from ..evaluate.result import EvalResult
-from .cell import CellJob, cell_job, finished_result, training_groups, training_stages
+from .cell import CellJob, borrowed_results, cell_job, finished_result, training_groups, training_stages
 from .executors import executor_named
 from .leaderboard import leaderboard_document, write_tables
 from .suite import LoadedSuite, cells
@@ -29,9 +31,10 @@ from .suite import LoadedSuite, cells
 
 @dataclass
 class BenchProgress:
-    """Callbacks of a bench run: ``planned(total, done)``, then ``finished(job, result)`` or ``failed(job, exc)``."""
+    """Callbacks of a bench run: ``planned(total, done, borrowed)`` (the cells, those already done, and how many of
+    those were copied from another suite's bench folder), then ``finished(job, result)`` or ``failed(job, exc)``."""
 
-    planned: Callable[[int, int], None] = lambda total, done: None
+    planned: Callable[[int, int, int], None] = lambda total, done, borrowed: None
     finished: Callable[[CellJob, EvalResult], None] = lambda job, result: None
     failed: Callable[[CellJob, BaseException], None] = lambda job, exc: None
 
@@ -79,11 +82,22 @@ def run_suite(loaded: LoadedSuite, out: Path, workers: int | None = None, execut
     results = {job.key: finished_result(job) for job in jobs}
     stages: list[list[list[CellJob]]] = []
     retrained: set[str] = set()
+    borrowed_cells = 0
     for stage in training_stages(training_groups(jobs)):  # a run fine-tuning one that trains again trains again too
-        todo = [group for group in stage if group[0].init_from in retrained or any(results[job.key] is None for job in group)]
+        todo = []
+        for group in stage:
+            if group[0].init_from in retrained:
+                todo.append(group)
+            elif any(results[job.key] is None for job in group):
+                borrowed = borrowed_results(group, out)
+                if borrowed is None:
+                    todo.append(group)
+                else:
+                    results |= {job.key: result for job, result in zip(group, borrowed)}
+                    borrowed_cells += len(group)
         retrained |= {group[0].run_folder for group in todo if group[0].run_folder is not None}
         stages.append(todo)
-    progress.planned(len(jobs), len(jobs) - sum(len(group) for todo in stages for group in todo))
+    progress.planned(len(jobs), len(jobs) - sum(len(group) for todo in stages for group in todo), borrowed_cells)
     errors: list[str] = []
     failed_runs: set[str] = set()  # training runs that failed: the runs fine-tuning them cannot start
 

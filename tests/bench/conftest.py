@@ -8,10 +8,10 @@ import yaml
 from robomimic_xfer.bench.suite import LEADERBOARDS_DIR, load_suite
 
 
-def write_suite(folder, **changes):
+def write_suite(folder, name="tiny", **changes):
     content = yaml.safe_load((LEADERBOARDS_DIR / "smoke.yaml").read_text())
     content |= {"budget": {"iterations": 2, "envs": 4}, "protocol": {"seeds": [0], "gain_scales": [1.0]}} | changes
-    path = folder / "tiny.yaml"
+    path = folder / f"{name}.yaml"
     path.write_text(yaml.safe_dump(content, sort_keys=False))
     return load_suite(path)
 

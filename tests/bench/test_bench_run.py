@@ -25,8 +25,8 @@ from tests.bench.conftest import write_suite
 
 
 def counting_progress() -> tuple[BenchProgress, dict]:
-    seen = {"planned": None, "finished": []}
-    progress = BenchProgress(planned=lambda total, done: seen.update(planned=(total, done)),
+    seen = {"planned": None, "borrowed": None, "finished": []}
+    progress = BenchProgress(planned=lambda total, done, borrowed: seen.update(planned=(total, done), borrowed=borrowed),
                              finished=lambda job, result: seen["finished"].append(job.key))
     return progress, seen
 
@@ -79,6 +79,40 @@ def test_generalist_and_leave_one_out_cells(tmp_path):
     progress, seen = counting_progress()
     run_suite(loaded, out, workers=1, progress=progress)
     assert seen["planned"] == (4, 2) and sorted(seen["finished"]) == sorted(cells[(m, "generalist")]["key"] for m in motions)
+
+
+def test_cells_another_suite_finished_are_copied_with_their_run(tmp_path):
+    motions = ["trot forward slowly", "bound forward slowly"]
+    baseline = [{"name": "open loop (mask)", "retarget": "mask", "policy": "open-loop"},
+                {"name": "generalist", "retarget": "mask", "policy": "ppo", "train_on": "suite"}]
+    first = write_suite(tmp_path, "first", motions=motions, methods=baseline)
+    before = {entry["key"]: entry for entry in run_suite(first, tmp_path / "bench" / "first", workers=2)["cells"]}
+    ablation = write_suite(tmp_path, "second", motions=motions, methods=baseline + [
+        {"name": "generalist, gamma 0.9", "retarget": "mask", "policy": "ppo", "train_on": "suite", "overrides": {"ppo.gamma": 0.9}}])
+    out = tmp_path / "bench" / "second"
+    progress, seen = counting_progress()
+    document = run_suite(ablation, out, workers=2, progress=progress)
+    assert seen["planned"] == (6, 4) and seen["borrowed"] == 4  # the baseline rows: copied, not run again
+    assert sorted(seen["finished"]) == sorted(entry["key"] for entry in document["cells"] if entry["method"] == "generalist, gamma 0.9")
+    shared = out / "cells" / "solo8" / "_suite" / "generalist-seed0" / "run"
+    for entry in document["cells"]:
+        if entry["key"] in before:
+            assert entry["metrics"] == before[entry["key"]]["metrics"]
+            result = EvalResult.read(out / "cells" / entry["key"] / RESULT_FILE)
+            assert result.cell.suite == "second" and result.run_dir == (None if entry["policy"] == "open-loop" else str(shared))
+    assert (shared / "policy.pt").is_file() and check_tables(ablation) == []
+    # a bench folder lends a generalist only whole: with one of its cells lost in both, the run trains again
+    lost = next(entry["key"] for entry in document["cells"] if entry["method"] == "generalist")
+    for folder in ("first", "second"):
+        (tmp_path / "bench" / folder / "cells" / lost / RESULT_FILE).unlink()
+    progress, seen = counting_progress()
+    run_suite(ablation, tmp_path / "bench" / "third", workers=2, progress=progress)
+    assert seen["planned"] == (6, 4) and seen["borrowed"] == 4
+    assert sorted(seen["finished"]) == sorted(entry["key"] for entry in document["cells"] if entry["method"] == "generalist")
+    other = write_suite(tmp_path, "fourth", motions=motions, seeds=[1], methods=baseline)
+    progress, seen = counting_progress()
+    run_suite(other, tmp_path / "bench" / "fourth", workers=2, progress=progress)
+    assert seen["planned"] == (4, 2) and seen["borrowed"] == 2  # another seed: only open loop (which has none) is the same
 
 
 def test_one_policy_over_the_robots_and_leaving_a_robot_out(tmp_path):
