@@ -129,9 +129,10 @@ def borrowed_results(group: list[CellJob], out: Path) -> list[EvalResult] | None
             continue
         run = None if group[0].run_folder is None else Path(group[0].run_folder)
         if run is not None:
-            if not (other / run.relative_to(out)).is_dir():
+            lent = other / run.relative_to(out)
+            if not lent.is_dir():
                 continue
-            copy_folder_atomic(other / run.relative_to(out), run)
+            copy_folder_atomic(lent, run)
         results = [result.model_copy(update={"cell": job.record(), "run_dir": job.run_folder}) for result, job in zip(found, group)]
         for result, job in zip(results, group):
             result.write(Path(job.folder) / RESULT_FILE)
