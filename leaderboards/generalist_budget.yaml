@@ -1,10 +1,11 @@
 # What a generalist needs: copies per iteration and minutes (docs/experiments_ppo.md, "A generalist's budget").
 # docs/leaderboards.md documents every key.
 description: >
-  What one policy over the eight motions of the bundled SayTap library needs to beat open loop: go1_to_fleet gives
-  each generalist one specialist's budget (6 minutes, 32 copies), and there the Go1 generalist tracks joints worse
-  than open loop on every motion while the policy over Go1, A1 and Go2 (18 minutes, 96 copies) tracks better. The
-  default task's generalist (mask references) at 6 minutes with 32 copies (go1_to_fleet's), at 6 minutes with 96
+  What one policy over the eight motions of the bundled SayTap library needs to beat open loop: go1_to_fleet gave
+  each generalist one specialist's budget (6 minutes, 32 copies; until 2026-12-25, when it took this board's 18
+  minutes with 96), and there the Go1 generalist tracked joints worse than open loop on every motion while the
+  policy over Go1, A1 and Go2 (18 minutes, 96 copies) tracked better. The default task's generalist (mask
+  references) at 6 minutes with 32 copies (go1_to_fleet's then), at 6 minutes with 96
   copies (equal wall-clock, a bigger batch per update), and at 18 minutes with 96 copies (the fleet's budget for
   one robot); on Go1 also at 18 minutes with 32 copies, which tells the batch from the minutes. On Go1 (the source
   robot), A1 (a smaller Unitree), B1 (a large one) and Solo8 (8 DoF). One training seed.

@@ -180,17 +180,25 @@ def _budget_text(budget: dict) -> str:
             + (f", {budget['envs']} copies" if budget["envs"] else ""))
 
 
+def _budget_phrase(entry: dict) -> str:
+    """What each run of a cell's method trains on: the suite's budget as ``budget_per`` shares it, or the method's own."""
+    per = entry.get("budget_per", "run")
+    if not entry.get("budget"):
+        return BUDGET_PER[per]
+    return f"its own budget, {_budget_text(entry['budget'])}" + ("" if per == "run" else f", per {per} it trains on")
+
+
 def _training_scope_notes(entries: list[dict]) -> list[str]:
-    """One line per method whose policies train on more than the motion they are evaluated on (``TRAIN_ON``), and
-    one per method whose runs fine-tune another's (``init_from``), with its own budget where it has one."""
+    """One line per method whose policies train on more than the motion they are evaluated on (``TRAIN_ON``), one
+    per method whose runs fine-tune another's (``init_from``), and one per other method with a budget of its own."""
     methods = {entry["method"]: entry for entry in entries}
-    notes = [f"Rows `{method}`: {TRAIN_ON[entry.get('train_on', 'motion')]}, on {BUDGET_PER[entry.get('budget_per', 'run')]}."
+    notes = [f"Rows `{method}`: {TRAIN_ON[entry.get('train_on', 'motion')]}, on {_budget_phrase(entry)}."
              for method, entry in methods.items() if entry.get("train_on", "motion") != "motion"]
     notes += [f"Rows `{method}`: each run starts from the weights of `{entry['init_from']}`'s policy for the same robot, motion "
               f"and seed (fine-tuned; a fresh optimiser at the source's learning rate){', for ' + _budget_text(entry['budget']) if entry.get('budget') else ''}."
               for method, entry in methods.items() if entry.get("init_from")]
-    notes += [f"Rows `{method}`: trained on {_budget_text(entry['budget'])}." for method, entry in methods.items()
-              if entry.get("budget") and not entry.get("init_from")]
+    notes += [f"Rows `{method}`: trained on {_budget_phrase(entry)}." for method, entry in methods.items()
+              if entry.get("budget") and not entry.get("init_from") and entry.get("train_on", "motion") == "motion"]
     return notes
 
 

@@ -97,15 +97,19 @@ def test_methods_trained_on_other_motions_are_explained(tmp_path):
         {"name": "PPO (mask)", "retarget": "mask", "policy": "ppo"},
         {"name": "generalist", "retarget": "mask", "policy": "ppo", "train_on": "suite"},
         {"name": "left out", "retarget": "mask", "policy": "ppo", "train_on": "others"},
-        {"name": "generalist, 2x", "retarget": "mask", "policy": "ppo", "train_on": "suite", "budget_per": "motion"}])
-    document = leaderboard_document(loaded, typed(fake_results(loaded, {"open loop (mask)": 0.2, "PPO (mask)": 0.0,
-                                                                         "generalist": 0.01, "left out": 0.02, "generalist, 2x": 0.0})))
-    assert [entry["train_on"] for entry in document["cells"][:5]] == ["motion", "motion", "suite", "others", "suite"]
-    assert [entry["budget_per"] for entry in document["cells"][:5]] == ["run"] * 4 + ["motion"]
+        {"name": "generalist, 2x", "retarget": "mask", "policy": "ppo", "train_on": "suite", "budget_per": "motion"},
+        {"name": "generalist, 18 min", "retarget": "mask", "policy": "ppo", "train_on": "suite", "budget": {"minutes": 18}},
+        {"name": "PPO, 9 min", "retarget": "mask", "policy": "ppo", "budget": {"minutes": 9, "envs": 96}}])
+    document = leaderboard_document(loaded, typed(fake_results(loaded, {"open loop (mask)": 0.2, "PPO (mask)": 0.0, "generalist": 0.01, "left out": 0.02,
+                                                                         "generalist, 2x": 0.0, "generalist, 18 min": 0.0, "PPO, 9 min": 0.0})))
+    assert [entry["train_on"] for entry in document["cells"][:7]] == ["motion", "motion", "suite", "others", "suite", "suite", "motion"]
+    assert [entry["budget_per"] for entry in document["cells"][:7]] == ["run"] * 4 + ["motion"] + ["run"] * 2
     notes = [line for line in render_markdown(document).splitlines() if line.startswith("Rows `")]
     assert notes == [f"Rows `generalist`: {TRAIN_ON['suite']}, on the same budget as one specialist.",
                      f"Rows `left out`: {TRAIN_ON['others']}, on the same budget as one specialist.",
-                     f"Rows `generalist, 2x`: {TRAIN_ON['suite']}, on {BUDGET_PER['motion']}."]
+                     f"Rows `generalist, 2x`: {TRAIN_ON['suite']}, on {BUDGET_PER['motion']}.",
+                     f"Rows `generalist, 18 min`: {TRAIN_ON['suite']}, on its own budget, 18 min.",  # not one specialist's
+                     "Rows `PPO, 9 min`: trained on its own budget, 9 min, 96 copies."]
 
 
 def test_missing_cells_are_refused(tiny_suite):
