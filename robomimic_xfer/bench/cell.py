@@ -111,10 +111,15 @@ def stored_result(folder: Path) -> EvalResult | None:
         return None
 
 
+def _ran_as(result: EvalResult | None, job: CellJob) -> bool:
+    """Whether ``result`` is a finished result of ``job``'s specification (its digest)."""
+    return result is not None and result.cell is not None and result.cell.digest == job.digest
+
+
 def finished_result(job: CellJob) -> EvalResult | None:
     """The stored result of ``job`` when it ran to the end with this same specification, else None."""
     result = stored_result(Path(job.folder))
-    return result if result is not None and result.cell is not None and result.cell.digest == job.digest else None
+    return result if _ran_as(result, job) else None
 
 
 def borrowed_results(group: list[CellJob], out: Path) -> list[EvalResult] | None:
@@ -125,7 +130,7 @@ def borrowed_results(group: list[CellJob], out: Path) -> list[EvalResult] | None
     others = sorted(path.parent for path in out.parent.glob("*/cells") if path.is_dir() and path.parent.resolve() != out.resolve())
     for other in others:
         found = [stored_result(other / Path(job.folder).relative_to(out)) for job in group]
-        if not all(result is not None and result.cell is not None and result.cell.digest == job.digest for result, job in zip(found, group)):
+        if not all(_ran_as(result, job) for result, job in zip(found, group)):
             continue
         run = None if group[0].run_folder is None else Path(group[0].run_folder)
         if run is not None:
