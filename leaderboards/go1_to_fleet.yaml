@@ -9,8 +9,8 @@ description: >
   minutes on 96 copies (leaderboards/generalist_budget.md: what a generalist over the eight motions needs; at one
   specialist's budget, 6 minutes on 32 copies, the Go1 generalist tracked joints worse than open loop on every
   motion). The fleet issue's rows (one policy over Go1, A1 and Go2, zero-shot from two of them, fine-tuned, and
-  their specialists) were on this board until 2026-12-25 (docs/experiments_robots.md) and move to a board of their
-  own, so that this one runs within three hours.
+  their specialists) were on this board until 2026-12-25 and are on leaderboards/fleet_policy.md since, so that
+  this one runs within three hours.
 dataset: sample
 motions:
   - trot forward slowly
