@@ -8,7 +8,8 @@ description: >
   played on it zero-shot, that policy fine-tuned on each motion for a sixth of a specialist's budget (1 min, 32
   copies), and a specialist per motion (6 min) to judge it by. Each robot's own generalist over the eight motions
   twice: at one robot's share of the fleet's budget (6 minutes, 96 copies: the three together cost what the fleet
-  does) and at three times that (18 minutes, 96 copies: go1_to_fleet's generalist row). Against open loop (mask).
+  does) and at three times that (18 minutes, 96 copies: go1_to_fleet's generalist row until 2026-12-25, when that board's took a joint kernel
+  of sigma 0.2). Against open loop (mask).
   The fleet issue's rows were on go1_to_fleet until 2026-12-25.
 dataset: sample
 motions:

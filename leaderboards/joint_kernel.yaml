@@ -1,10 +1,11 @@
 # A tighter joint kernel for the generalist (docs/experiments_ppo.md, "The joint kernel's width"). docs/leaderboards.md documents every key.
 description: >
-  Where go1_to_fleet's generalists (18 minutes, 96 copies) miss, they mostly track the joints worse than open loop
+  Where go1_to_fleet's generalists (18 minutes, 96 copies; until 2026-12-25, when they took this board's
+  sigma of 0.2) missed, they mostly tracked the joints worse than open loop
   (on the paces and the bound, against an open loop that falls or kneels while its joints follow the reference).
   The joint term is exp(-e^2 / 2 sigma^2) of the norm e of the twelve joint errors with Opt-Mimic's sigma of 0.3
   rad, nearly flat where a trained policy tracks (0.05 rad RMS on twelve joints is e = 0.17, a reward of 0.85).
-  The generalist as shipped against the same with `rewards.sigmas.joints: 0.2`, on Go1 (the source robot), A1, Laikago
+  That generalist against the same with `rewards.sigmas.joints: 0.2`, on Go1 (the source robot), A1, Laikago
   (mask references) and ANYmal (IK references). One training seed.
 dataset: sample
 motions:
