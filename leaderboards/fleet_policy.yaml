@@ -2,15 +2,14 @@
 # the specialists and generalists to judge them by (docs/train.md, "One policy, many robots"). docs/leaderboards.md
 # documents every key.
 description: >
-  One policy for every robot, on the eight motions of the bundled SayTap library (mask references) on Go1, A1 and
-  Go2: one policy over the three robots (the canonical layout, 32 copies a robot) on the budget of one run per
-  robot (18 minutes, 96 copies), and, for each robot, one trained on the other two (12 minutes, 64 copies) and
-  played on it zero-shot, that policy fine-tuned on each motion for a sixth of a specialist's budget (1 min, 32
-  copies), and a specialist per motion (6 min) to judge it by. Each robot's own generalist over the eight motions
-  twice: at one robot's share of the fleet's budget (6 minutes, 96 copies: the three together cost what the fleet
-  does) and at three times that (18 minutes, 96 copies: go1_to_fleet's generalist row until 2026-12-25, when that board's took a joint kernel
-  of sigma 0.2). Against open loop (mask).
-  The fleet issue's rows were on go1_to_fleet until 2026-12-25.
+  One policy for every robot, on the eight motions of the bundled SayTap library (mask references) on Go1, A1 and Go2:
+  one policy over the three robots (the canonical layout, 32 copies a robot) on the budget of one run per robot (18
+  minutes, 96 copies), and, for each robot, one trained on the other two (12 minutes, 64 copies) and played on it
+  zero-shot, that policy fine-tuned on each motion for a sixth of a specialist's budget (1 min, 32 copies), and a
+  specialist per motion (6 min) to judge it by. Each robot's own generalist over the eight motions twice: at one
+  robot's share of the fleet's budget (6 minutes, 96 copies: the three together cost what the fleet does) and at three
+  times that (18 minutes, 96 copies: go1_to_fleet's generalist row until 2026-12-25, when that board's took a joint
+  kernel of sigma 0.2). Against open loop (mask). The fleet issue's rows were on go1_to_fleet until 2026-12-25.
 dataset: sample
 motions:
   - trot forward slowly
