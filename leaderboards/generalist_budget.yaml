@@ -8,7 +8,10 @@ description: >
   references) at 6 minutes with 32 copies (go1_to_fleet's then), at 6 minutes with 96
   copies (equal wall-clock, a bigger batch per update), and at 18 minutes with 96 copies (the fleet's budget for
   one robot); on Go1 also at 18 minutes with 32 copies, which tells the batch from the minutes. On Go1 (the source
-  robot), A1 (a smaller Unitree), B1 (a large one) and Solo8 (8 DoF). One training seed.
+  robot), A1 (a smaller Unitree), B1 (a large one) and Solo8 (8 DoF). With go1_to_fleet's joint kernel of sigma 0.2
+  (its generalist row since 2026-12-25) at 18 minutes on those four and Laikago, and at 36 minutes with 96 copies
+  on B1 and Laikago, the two robots go1_to_fleet's generalist left falling (B1's slow backward pace, Laikago's
+  forward pace): is it minutes they lack? One training seed.
 dataset: sample
 motions:
   - trot forward slowly
@@ -19,14 +22,19 @@ motions:
   - move backward fast in pacing gait
   - trot in place
   - raise your front right leg
-robots: [go1, a1, b1, solo8]
+robots: [go1, a1, b1, solo8, laikago]
 methods:
   - {name: open loop (mask), retarget: mask, policy: open-loop}
   - {name: PPO generalist 18 min 96 copies (mask), retarget: mask, policy: ppo, train_on: suite,
      budget: {minutes: 18}, overrides: {ppo.envs: 96}}
   - {name: PPO generalist 18 min (mask), retarget: mask, policy: ppo, train_on: suite, robots: [go1],
      budget: {minutes: 18}}
-  - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite}
-  - {name: PPO generalist 96 copies (mask), retarget: mask, policy: ppo, train_on: suite, overrides: {ppo.envs: 96}}
+  - {name: PPO generalist (mask), retarget: mask, policy: ppo, train_on: suite, robots: [go1, a1, b1, solo8]}
+  - {name: PPO generalist 96 copies (mask), retarget: mask, policy: ppo, train_on: suite, overrides: {ppo.envs: 96},
+     robots: [go1, a1, b1, solo8]}
+  - {name: PPO generalist joint sigma 0.2 (mask), retarget: mask, policy: ppo, train_on: suite,
+     budget: {minutes: 18}, overrides: {ppo.envs: 96, rewards.sigmas.joints: 0.2}}
+  - {name: PPO generalist 36 min joint sigma 0.2 (mask), retarget: mask, policy: ppo, train_on: suite,
+     budget: {minutes: 36}, overrides: {ppo.envs: 96, rewards.sigmas.joints: 0.2}, robots: [b1, laikago]}
 budget:
   minutes: 6
